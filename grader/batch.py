@@ -33,7 +33,7 @@ from .sandbox import PACKAGE_ROOT
 from .submissions import Submission
 from .suite import GradingCase
 
-__all__ = ["Progress", "grade_class", "hidden_paths_for", "rerun_key"]
+__all__ = ["Progress", "grade_class", "rerun_key", "secret_paths_for"]
 
 
 def rerun_key(submission: Submission, cases: Sequence[GradingCase], settings: GradeSettings) -> str:
@@ -43,17 +43,20 @@ def rerun_key(submission: Submission, cases: Sequence[GradingCase], settings: Gr
     return hasher.hexdigest()
 
 
-def hidden_paths_for(
+def secret_paths_for(
     submissions: Sequence[Submission], cases: Sequence[GradingCase], outputs: Sequence[Path] = ()
 ) -> tuple[str, ...]:
-    """What a running submission must not see: the grader's tree, the cases, every submission, the outputs.
+    """What a running submission must be unable to read: the grader's tree, the cases, every submission, the outputs.
 
-    The sandbox leaves out any path that holds the interpreter (a venv in
-    the repository stays visible; it holds nothing secret).
+    The jail never holds them (its root is an allow-list); the dedicated-uid
+    mode refuses to grade while any is readable to the run's uid. Left out:
+    the interpreter (a venv in the repository holds nothing secret) and the
+    student-side package ``mapping_assignment``.
     """
     paths: set[Path] = set()
     if (PACKAGE_ROOT / "pyproject.toml").is_file():
         paths.update(entry for entry in PACKAGE_ROOT.iterdir() if entry.is_dir() and not entry.is_symlink())
+        paths.discard(PACKAGE_ROOT / "mapping_assignment")
     else:
         paths.add(PACKAGE_ROOT / "grader")
     for grading_case in cases:
@@ -63,7 +66,7 @@ def hidden_paths_for(
         paths.update((submission.folder, submission.folder.parent))
     paths.update(outputs)
     interpreter = [Path(p).resolve() for p in (sys.prefix, sys.base_prefix, os.path.dirname(os.__file__))]
-    resolved = {path.resolve() for path in paths}
+    resolved = {path.resolve() for path in paths if path.exists()}
     return tuple(sorted(str(p) for p in resolved if not any(p == k or p in k.parents for k in interpreter)))
 
 
@@ -127,7 +130,7 @@ def grade_class(
     cancel = threading.Event()
     runs = sum(len(cases) for index in todo if submissions[index].files is not None)
     with (
-        ChildPool(runs, ahead=max(1, jobs)) as children,
+        ChildPool(runs, ahead=max(1, jobs), mode=settings.sandbox_mode()) as children,
         ThreadPoolExecutor(max_workers=max(1, jobs), thread_name_prefix="grade") as pool,
     ):
         futures: dict[Future[CaseResult], tuple[int, int]] = {

@@ -21,6 +21,13 @@ is a sequence of frames, each one line of JSON (an object, at most
 Cells are row-major from (0, 0), i.e. ``cells[y, x]`` flattened. JSON,
 never pickle: nothing the child sends can run code in the grader.
 
+A submission that takes over the child can write any bytes here, so the
+reader refuses, as ``ChannelError`` and before it allocates anything, every
+header that is not one of these: one longer than ``MAX_HEADER_BYTES``,
+nested deeper than ``MAX_DEPTH``, with a whole number of more than
+``MAX_INT_DIGITS`` digits, a number that is not finite, or a map dimension
+beyond the reader's ``max_cells``. No other exception leaves ``feed``.
+
 >>> import numpy as np
 >>> frame = encode_scan(0, np.zeros((2, 3), np.int8), False, np.array([4]), np.array([-2], np.int8),
 ...                     {"x": 1, "y": 1, "width": 1, "height": 1}, bytes([254]))
@@ -33,12 +40,15 @@ never pickle: nothing the child sends can run code in the grader.
 from __future__ import annotations
 
 import json
+import math
 from typing import Any, NamedTuple
 
 import numpy as np
 
 __all__ = [
+    "MAX_DEPTH",
     "MAX_HEADER_BYTES",
+    "MAX_INT_DIGITS",
     "ChannelError",
     "DoneFrame",
     "FailFrame",
@@ -56,6 +66,10 @@ __all__ = [
 ]
 
 MAX_HEADER_BYTES = 64 * 1024
+MAX_DEPTH = 8  # objects and lists inside each other; the encoders' frames nest 3 deep at most
+MAX_INT_DIGITS = 20  # enough for any int64; Python's int() would take thousands, slowly
+_MAX_FLOAT_CHARS = 40  # a float literal longer than this is no timing the child measured
+_SHOWN = 60  # characters of a hostile value quoted in a ChannelError
 MAX_TEXT = 16 * 1024  # characters of a traceback or error kept in a frame
 FAIL_KINDS = ("error", "memory", "exit", "sandbox")
 _INDEX = np.dtype("<i4")
@@ -171,21 +185,75 @@ def encode_fail(kind: str, phase: str, details: str) -> bytes:
     return _line({"t": "fail", "kind": kind, "phase": _clip(phase), "details": _clip(details)})
 
 
+def _show(value: Any) -> str:
+    """``repr(value)`` cut short: a reason quotes what it refused on one short line."""
+    text = repr(value)
+    return text if len(text) <= _SHOWN else text[: _SHOWN - 3] + "..."
+
+
 def _reject_constant(name: str) -> float:
     raise ChannelError(f"{name} is not allowed in a frame header")
+
+
+def _parse_int(text: str) -> int:
+    if len(text.lstrip("-")) > MAX_INT_DIGITS:
+        raise ChannelError(f"a frame header holds a whole number of more than {MAX_INT_DIGITS} digits")
+    return int(text)
+
+
+def _parse_float(text: str) -> float:
+    value = float(text) if len(text) <= _MAX_FLOAT_CHARS else math.inf
+    if not math.isfinite(value):
+        raise ChannelError(f"a frame header holds the number {text[:_SHOWN]}, which is not a finite float")
+    return value
+
+
+# Every byte but the five that decide nesting: deleting them leaves the quotes and brackets in order.
+_NOT_STRUCTURE = bytes(sorted(set(range(256)) - set(b'"[]{}')))
+
+
+def _check_depth(line: bytes) -> None:
+    r"""Refuse a header nested deeper than ``MAX_DEPTH`` before ``json`` recurses into it.
+
+    In valid JSON a backslash only occurs in a string, where a run of them
+    pairs up from the left: dropping every ``\\`` and then every ``\"`` leaves
+    exactly the quotes that open and close strings, so the depth counted is
+    the depth ``json`` would reach. A line that is not JSON may be counted
+    wrong, but only past the point where ``json`` stops reading it.
+
+    >>> _check_depth(b'{"a": "[[[[[[[[[[\\"", "b": [[1]]}')
+    >>> _check_depth(b"[" * 9)
+    Traceback (most recent call last):
+    ...
+    grader.channel.ChannelError: a frame header is nested more than 8 levels deep
+    """
+    marks = line.replace(b"\\\\", b"").replace(b'\\"', b"").translate(None, _NOT_STRUCTURE)
+    depth = 0
+    in_string = False
+    for mark in marks:
+        if mark == 0x22:  # "
+            in_string = not in_string
+        elif in_string:
+            continue
+        elif mark in (0x5B, 0x7B):  # [ {
+            depth += 1
+            if depth > MAX_DEPTH:
+                raise ChannelError(f"a frame header is nested more than {MAX_DEPTH} levels deep")
+        else:
+            depth -= 1
 
 
 def _int(header: dict[str, Any], key: str, where: str, low: int = 0, high: int = 2**62) -> int:
     value = header.get(key)
     if type(value) is not int or not low <= value <= high:
-        raise ChannelError(f"{where}: {key!r} must be a whole number in [{low}, {high}], got {value!r}")
+        raise ChannelError(f"{where}: {key!r} must be a whole number in [{low}, {high}], got {_show(value)}")
     return value
 
 
 def _float(header: dict[str, Any], key: str, where: str) -> float:
     value = header.get(key)
     if type(value) not in (int, float) or value < 0:
-        raise ChannelError(f"{where}: {key!r} must be a non-negative number, got {value!r}")
+        raise ChannelError(f"{where}: {key!r} must be a non-negative number, got {_show(value)}")
     return float(value)
 
 
@@ -204,10 +272,12 @@ def _keys(header: dict[str, Any], allowed: set[str], where: str) -> None:
 
 def _shape(value: Any, where: str, max_cells: int) -> tuple[int, int]:
     if not (isinstance(value, list) and len(value) == 2 and all(type(v) is int and v >= 0 for v in value)):
-        raise ChannelError(f"{where}: 'shape' must be [height, width], got {value!r}")
-    if value[0] * value[1] > max_cells:
-        raise ChannelError(f"{where}: a {value[1]}x{value[0]} map is larger than the grader accepts")
-    return value[0], value[1]
+        raise ChannelError(f"{where}: 'shape' must be [height, width], got {_show(value)}")
+    # Each side on its own, not only the product: [0, 10**15] holds no cell but is no map to draw or index.
+    height, width = value
+    if height > max_cells or width > max_cells or height * width > max_cells:
+        raise ChannelError(f"{where}: a {width}x{height} map is larger than the grader accepts")
+    return height, width
 
 
 class FrameReader:
@@ -224,7 +294,22 @@ class FrameReader:
         self._need = 0
 
     def feed(self, data: bytes) -> list[Frame]:
-        """The frames completed by ``data``; raises ``ChannelError`` on a malformed one."""
+        """The frames completed by ``data``; raises ``ChannelError`` on a malformed one, and nothing else.
+
+        After a ``ChannelError`` the reader is in no defined state: the stream is given up.
+        """
+        try:
+            return self._feed(data)
+        except ChannelError:
+            raise
+        except (ValueError, TypeError, KeyError, IndexError, OverflowError, RecursionError) as error:
+            # Every check above should have caught it first: a hostile frame must still end the run as the
+            # submission's corrupted report, not as a failure of the grader. The cause is kept for whoever
+            # debugs the reader; the checks' own errors have none.
+            reason = f"{type(error).__name__}: {error}".splitlines()[0][:200]
+            raise ChannelError(f"a frame could not be read ({reason})") from error
+
+    def _feed(self, data: bytes) -> list[Frame]:
         self._buffer += data
         frames: list[Frame] = []
         while True:
@@ -250,8 +335,10 @@ class FrameReader:
         return self._header is not None or bool(self._buffer)
 
     def _parse_header(self, line: bytes) -> dict[str, Any]:
+        _check_depth(line)
         try:
-            header = json.loads(line.decode("ascii"), parse_constant=_reject_constant)
+            text = line.decode("ascii")
+            header = json.loads(text, parse_int=_parse_int, parse_float=_parse_float, parse_constant=_reject_constant)
         except (UnicodeDecodeError, json.JSONDecodeError) as error:
             raise ChannelError(f"a frame header is not JSON: {error}") from None
         if not isinstance(header, dict) or header.get("t") not in ("hello", "scan", "done", "fail", "phase"):
@@ -261,7 +348,7 @@ class FrameReader:
     def _payload_size(self, header: dict[str, Any]) -> int:
         kind = header["t"]
         if kind == "scan":
-            where = f"scan frame {header.get('i')!r}"
+            where = f"scan frame {_show(header.get('i'))}"
             _keys(header, {"t", "i", "shape", "full", "changed", "update"}, where)
             height, width = _shape(header.get("shape"), where, self.max_cells)
             if not isinstance(header.get("full"), bool):
@@ -329,7 +416,7 @@ class FrameReader:
         return self._build_scan(header, payload)
 
     def _build_scan(self, header: dict[str, Any], payload: bytes) -> ScanFrame:
-        where = f"scan frame {header.get('i')!r}"
+        where = f"scan frame {_show(header.get('i'))}"
         index = _int(header, "i", where)
         height, width = header["shape"]
         update_info = header["update"]

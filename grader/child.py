@@ -1,12 +1,14 @@
 """What runs inside the sandbox: load the submission, run one case, report raw facts.
 
-The grader starts this module as a fresh interpreter (``python -I``),
-often ahead of its run. It imports what a submission may use, then waits
-for its settings, one JSON object, on stdin. As root and before any of the
-submission's code exists in the process, it reads the case, isolates
-itself (``grader.isolation``) and drops to the run's own user; then it
-sends ``hello`` on the private channel, imports the submission and runs
-the case with the kit's runner.
+The grader starts this module as a fresh interpreter (``python -I``), in
+its jail (``grader.jail``) or as the run's user, often ahead of its run.
+It imports what a submission may use, then waits for its settings, one
+JSON object on stdin that carries the submission's files and the case's
+log and map (never a path to the case: the jail holds none). Before any
+of the submission's code exists in the process, it writes the files into
+its directory, sets its limits and drops to the run's user
+(``grader.child_limits``); then it sends ``hello`` on the private
+channel, imports the submission and runs the case with the kit's runner.
 
 After every scan it sends the cells that changed since the previous scan
 and the update the scan returned, converted to int8 (so 254 and -2 are one
@@ -18,6 +20,7 @@ over the process can only report a map it could have built itself.
 from __future__ import annotations
 
 import array
+import base64
 import importlib
 import json
 import os
@@ -28,29 +31,23 @@ from typing import Any
 
 import numpy as np
 
-from mapping_assignment.case import load_case
+from mapping_assignment.case import Case, MapParams
+from mapping_assignment.course_log import parse_log_text
 from mapping_assignment.grid_map import GridMap
 from mapping_assignment.runner import new_grid_map, run_case
 from mapping_assignment.submission import SubmissionError, load_submission, make_mapping, student_traceback
 
 from .channel import encode_done, encode_fail, encode_hello, encode_phase, encode_scan
+from .child_limits import IsolationError, drop_privileges, move_fd_out_of_the_way, set_limits
 from .config import PRELOADED_MODULES
-from .isolation import (
-    IsolationError,
-    IsolationReport,
-    drop_privileges,
-    enter_namespaces,
-    hide_and_rebind,
-    interpreter_readable,
-    move_fd_out_of_the_way,
-    set_limits,
-)
 
 __all__ = ["ScanReporter", "WrongMapError", "main", "read_update"]
 
 # Bound now, before a submission could replace GridMap.cells with its own.
 _cells_of = GridMap.cells
 _LARGEST_FIELD = 2**62
+# The settings carry the submission's files and the case's log: a 2000-scan log is about 3 MB.
+MAX_SETTINGS_BYTES = 64 * 1024**2
 
 
 class WrongMapError(Exception):
@@ -139,6 +136,7 @@ class ScanReporter:
     def __init__(self, channel: int, first_cells: np.ndarray) -> None:
         self.channel = channel
         self.previous = first_cells
+        self.case_shape = first_cells.shape
         self.phase = "importing the submission"
 
     def __call__(self, index: int, grid_map: Any, update: Any) -> None:
@@ -148,6 +146,12 @@ class ScanReporter:
                 f"on scan {index} it returned {_describe(grid_map)}"
             )
         cells = _cells_of(grid_map)
+        # A smaller map is reported (and scored WA); one that does not fit in the case's is the submission's error.
+        if cells.ndim != 2 or cells.shape[0] > self.case_shape[0] or cells.shape[1] > self.case_shape[1]:
+            raise WrongMapError(
+                f"update_map returned a map of shape {cells.shape} on scan {index}; "
+                f"the case's map is {self.case_shape[1]}x{self.case_shape[0]} cells"
+            )
         full = cells.shape != self.previous.shape
         if full:
             changed = values = np.empty(0, dtype=np.int8)
@@ -166,24 +170,38 @@ def send(channel: int, frame: bytes) -> None:
         view = view[os.write(channel, view) :]
 
 
-def _isolate(
-    config: dict[str, Any], as_root: bool, network: str, private_mounts: bool, own_users: bool
-) -> tuple[str, IsolationReport]:
-    sandbox = config["sandbox"]
-    workdir, files, private_tmp = sandbox, "not hidden: no private mount namespace (the grader is not root)", False
-    if as_root and not private_mounts:
-        files = "not hidden: unshare(CLONE_NEWNS) was refused; only file permissions protect them"
-    if private_mounts:
-        keep = [*config["keep"], *(path for path in sys.path if os.path.isdir(path))]
-        workdir, files, private_tmp = hide_and_rebind(sandbox, config["hidden"], tuple(config["private_dirs"]), keep)
+def _write_files(settings: dict[str, Any]) -> Path:
+    """The submission's files in its own directory (made now in the jail's /tmp, or given on the host)."""
+    workdir = Path(settings["workdir"])
+    workdir.mkdir(mode=0o700, exist_ok=True)
+    for name, encoded in settings["files"]:
+        if "/" in name or name in ("", ".", ".."):
+            raise ValueError(f"not a file name: {name!r}")
+        descriptor = os.open(workdir / name, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o644)
+        with os.fdopen(descriptor, "wb") as stream:
+            stream.write(base64.b64decode(encoded))
+    return workdir
+
+
+def _case(settings: dict[str, Any]) -> Case:
+    case = settings["case"]
+    params = MapParams(**case["params"])
+    return Case(case["name"], Path(case["source"]), params, parse_log_text(case["log"], case["source"]), "")
+
+
+def _isolate(settings: dict[str, Any]) -> tuple[Path, dict[str, Any]]:
+    """Drop to the run's user, write the files as it, set the limits; what held, for the hello."""
+    uid, gid = settings["uid"], settings["gid"]
+    if uid is not None:
+        if os.path.isdir(settings["workdir"]):
+            os.chown(settings["workdir"], uid, gid)  # the host directory the grader made for this run
+        drop_privileges(uid, gid)
+    workdir = _write_files(settings)
     os.chdir(workdir)
-    os.environ.update(HOME=workdir, TMPDIR=workdir)
-    limits = (config["cpu_s"], config["as_bytes"], config["fsize_bytes"], config["nproc"], config["nofile"])
-    limits_set = set_limits(*limits, as_root=as_root, own_user_namespace=own_users)
-    user = "unchanged (the grader is not root)"
-    if as_root and config.get("uid") is not None:
-        user = drop_privileges(config["uid"], config["gid"])
-    return workdir, IsolationReport(user, network, files, private_tmp, interpreter_readable(), limits_set)
+    os.environ.update(HOME=str(workdir), TMPDIR=str(workdir))
+    limits = (settings["cpu_s"], settings["as_bytes"], settings["fsize_bytes"], settings["nproc"], settings["nofile"])
+    limits_set = set_limits(*limits, shared_user=settings["shared_user"])
+    return workdir, {"uid": os.getuid(), "limits": limits_set}
 
 
 def _cpu_seconds() -> float:
@@ -199,17 +217,15 @@ def _preload() -> None:
             pass
 
 
-def _run(config: dict[str, Any], channel: int) -> int:
-    as_root = os.geteuid() == 0
-    network, private_mounts, own_users = enter_namespaces(as_root)
-    case = load_case(config["case"])
-    workdir, report = _isolate(config, as_root, network, private_mounts, own_users)
+def _run(settings: dict[str, Any], channel: int) -> int:
+    case = _case(settings)
+    workdir, isolation = _isolate(settings)
     start = _cpu_seconds()
-    send(channel, encode_hello(config["nonce"], len(case.records), workdir, start, report.to_json()))
+    send(channel, encode_hello(settings["nonce"], len(case.records), str(workdir), start, isolation))
     memory_frame = encode_fail("memory", "running the submission", "MemoryError")
-    path = Path(workdir) / config["submission"]
+    path = workdir / settings["submission"]
     reporter = ScanReporter(channel, new_grid_map(case.params).cells())
-    sys.path.insert(0, workdir)
+    sys.path.insert(0, str(workdir))
     try:
         module = load_submission(path)
         reporter.phase = "creating Mapping(...)"
@@ -224,7 +240,7 @@ def _run(config: dict[str, Any], channel: int) -> int:
         else:
             inflated, error = None, f"inflate_map returned {_describe(result.inflated)}; it must return the GridMap"
         frame = encode_done(
-            config["nonce"], result.scans, result.update_seconds, result.inflate_seconds, inflated, error
+            settings["nonce"], result.scans, result.update_seconds, result.inflate_seconds, inflated, error
         )
     except MemoryError:
         send(channel, memory_frame)
@@ -246,16 +262,16 @@ def _run(config: dict[str, Any], channel: int) -> int:
 def main() -> int:
     """Entry point of the sandboxed child (settings as JSON on stdin)."""
     _preload()  # before the settings: a child started ahead of its run does this while the run before it goes on
-    config = json.loads(sys.stdin.buffer.read(1 << 20))
+    settings = json.loads(sys.stdin.buffer.read(MAX_SETTINGS_BYTES))
     null = os.open(os.devnull, os.O_RDONLY)
     os.dup2(null, 0)
     os.close(null)
-    channel = move_fd_out_of_the_way(config["channel_fd"], config["nofile"])
+    channel = move_fd_out_of_the_way(settings["channel_fd"], settings["nofile"])
     try:
-        return _run(config, channel)
+        return _run(settings, channel)
     except MemoryError:
         send(channel, encode_fail("memory", "starting the sandbox", "MemoryError"))
-    except (IsolationError, OSError, ValueError) as error:
+    except (IsolationError, OSError, ValueError, KeyError, TypeError) as error:
         send(channel, encode_fail("sandbox", "starting the sandbox", f"{type(error).__name__}: {error}"))
     except BaseException:
         send(channel, encode_fail("sandbox", "starting the sandbox", traceback.format_exc()))

@@ -1,7 +1,7 @@
 """Children started ahead of their runs, so a run does not wait for an interpreter to start.
 
 A child's start (the interpreter, numpy, the kit, the preloaded modules)
-takes about a tenth of a second of CPU. ``ChildPool`` keeps ``ahead``
+takes about a tenth of a second of CPU; in its jail, a few milliseconds more. ``ChildPool`` keeps ``ahead``
 children started and waiting for their settings: when a run takes one, the
 pool starts the next, which gets ready on an idle core while the run goes
 on. It never starts more children than there are runs left, and ``close``
@@ -13,7 +13,8 @@ from __future__ import annotations
 import threading
 from types import TracebackType
 
-from .sandbox import StartedChild, discard_child, start_child
+from .jail import SandboxMode
+from .sandbox import SandboxError, StartedChild, discard_child, start_child
 
 __all__ = ["ChildPool"]
 
@@ -21,7 +22,7 @@ __all__ = ["ChildPool"]
 class ChildPool:
     """Started children for ``runs`` runs, at most ``ahead`` of them waiting at a time.
 
-    >>> with ChildPool(runs=1, ahead=1) as pool:
+    >>> with ChildPool(runs=1, ahead=1, mode=SandboxMode.UNSANDBOXED) as pool:
     ...     child = pool.take()
     ...     pool.waiting
     0
@@ -29,7 +30,8 @@ class ChildPool:
     >>> discard_child(child)
     """
 
-    def __init__(self, runs: int, ahead: int) -> None:
+    def __init__(self, runs: int, ahead: int, mode: SandboxMode) -> None:
+        self.mode = mode
         self._lock = threading.Lock()
         self._waiting: list[StartedChild] = []
         self._not_started = max(0, runs)  # runs still without a child, started or not
@@ -48,7 +50,7 @@ class ChildPool:
             if child is None:
                 self._not_started = max(0, self._not_started - 1)
         if child is None:
-            child = start_child()
+            child = start_child(self.mode)
         self._top_up()
         return child
 
@@ -59,8 +61,8 @@ class ChildPool:
                     return
                 self._not_started -= 1
             try:
-                child = start_child()
-            except OSError:
+                child = start_child(self.mode)
+            except (OSError, SandboxError):
                 # Starting ahead only saves time: the run that needs this
                 # child starts its own, and fails visibly if it cannot.
                 with self._lock:

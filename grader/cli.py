@@ -1,5 +1,7 @@
 """``python -m grader grade SUBMISSION... [options]``: grade submissions on the cases.
 
+``python -m grader sandbox-check``: try the sandbox with hostile probes here.
+
 Exit code 0 when grading ran, whatever the scores; 2 for bad arguments or
 a case that cannot be read; 1 when the grader itself broke. With
 ``--gradescope`` a results file is written in every case, a visible
@@ -18,13 +20,15 @@ from pathlib import Path
 from mapping_assignment.atomic_write import write_text_atomically
 
 from . import config
-from .batch import grade_class, hidden_paths_for
+from .batch import grade_class, secret_paths_for
 from .feedback import format_submission, format_summary_line, write_pictures
 from .gradescope_results import failure_results, submission_results
 from .grading import GradeSettings
+from .jail import MODE_NAMES, MODE_VARIABLE, ModeChoice, SandboxMode, choose_mode, requested_mode
 from .report import write_gradebook, write_json
 from .results import SubmissionResult
-from .sandbox import PACKAGE_ROOT, Limits
+from .sandbox import PACKAGE_ROOT, Limits, SandboxError, refuse_readable_secrets
+from .sandbox_check import run_sandbox_check
 from .submissions import SubmissionsError, find_submissions
 from .suite import SUITES, SuiteError, find_case_paths, load_cases
 
@@ -83,6 +87,22 @@ def build_parser() -> argparse.ArgumentParser:
         help="address space per run in MiB (default: %(default)g)",
     )
     grade.add_argument("--reveal-hidden", action="store_true", help="show the details of hidden cases too (staff)")
+    grade.add_argument(
+        "--sandbox",
+        choices=MODE_NAMES,
+        default=None,
+        help=f"how runs are isolated (default: ${MODE_VARIABLE}, else auto: bubblewrap where it works, "
+        "else a dedicated uid as root, else none)",
+    )
+    grade.add_argument(
+        "--unsandboxed", action="store_true", help="grade hidden cases even where no sandbox can run (not safe)"
+    )
+    check = commands.add_parser(
+        "sandbox-check",
+        help="try hostile probes in this environment's sandbox and print what holds",
+        description="Run probe submissions in the sandbox and print a table of what holds; exit 1 if anything fails.",
+    )
+    check.add_argument("--sandbox", choices=MODE_NAMES, default=None, help="the mode to check (default: as grade)")
     return parser
 
 
@@ -100,13 +120,12 @@ def _write_gradescope(path: Path | None, document: dict[str, object]) -> None:
 
 
 def _warn_if_exposed(results: list[SubmissionResult]) -> None:
-    """Say so when hidden cases ran in a sandbox that could not hide files."""
+    """Say so when hidden cases were graded, or refused, without a sandbox."""
     for result in results:
-        files = str(result.sandbox.get("files", ""))
-        if files.startswith("not hidden") and any(case.hidden for case in result.cases):
+        if result.sandbox.get("mode") == SandboxMode.UNSANDBOXED.value and any(case.hidden for case in result.cases):
             print(
-                f"warning: {files}; submissions could read the hidden cases' files wherever others may read them "
-                "(run the grader as root, or keep testcases/hidden unreadable to others)",
+                "warning: no sandbox could run here: hidden cases were refused, or (with --unsandboxed) graded "
+                "with the grader's own user; install bubblewrap (apt install bubblewrap)",
                 file=sys.stderr,
             )
             return
@@ -134,6 +153,14 @@ def _report(args: argparse.Namespace, results: list[SubmissionResult]) -> None:
                 print(f"{result.submission}: {len(pictures)} pictures in {args.feedback / result.submission}/")
 
 
+def choose_sandbox(requested: str | None) -> ModeChoice:
+    """The sandbox mode runs will use, told in one line on stderr when it is not bubblewrap."""
+    choice = choose_mode(requested or requested_mode(), PACKAGE_ROOT)  # type: ignore[arg-type]
+    if choice.note:
+        print(f"sandbox: {choice.note}", file=sys.stderr)
+    return choice
+
+
 def _grade(args: argparse.Namespace) -> int:
     try:
         submissions = find_submissions(args.submissions)
@@ -146,7 +173,16 @@ def _grade(args: argparse.Namespace) -> int:
         return 2
     limits = Limits(cpu_s=args.cpu_limit, wall_s=args.wall_limit, as_bytes=int(args.memory_limit * 2**20))
     outputs = [path for path in (args.out, args.feedback) if path is not None]
-    settings = GradeSettings(limits, args.reveal_hidden, hidden_paths_for(submissions, cases, outputs))
+    secrets = secret_paths_for(submissions, cases, outputs)
+    try:
+        mode = choose_sandbox(args.sandbox).mode
+        if mode is SandboxMode.DEDICATED_UID:
+            refuse_readable_secrets(secrets)
+    except (SandboxError, RuntimeError, PermissionError, ValueError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        _write_gradescope(args.gradescope, failure_results("grader", f"The grader could not start: {error}"))
+        return 2
+    settings = GradeSettings(limits, args.reveal_hidden, secrets, mode, args.unsandboxed)
     results = grade_class(submissions, cases, settings, args.jobs, args.out)
     _report(args, results)
     return 0
@@ -159,6 +195,8 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as stop:
         return int(stop.code or 0) if not isinstance(stop.code, str) else 2
     try:
+        if args.command == "sandbox-check":
+            return run_sandbox_check(choose_sandbox(args.sandbox).mode)
         return _grade(args)
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)

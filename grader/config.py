@@ -35,6 +35,9 @@ __all__ = [
     "FIRST_CELLS_SHOWN",
     "GRADE_THRESHOLDS",
     "HIDDEN_SUITES",
+    "JAIL_PACKAGES",
+    "JAIL_SHM_BYTES",
+    "JAIL_TMP_BYTES",
     "NOFILE_LIMIT",
     "NPROC_LIMIT",
     "OUTPUT_KEPT_BYTES",
@@ -44,6 +47,8 @@ __all__ = [
     "PRIVATE_TMP_DIRS",
     "REFERENCE_SECONDS_PER_SCAN",
     "REVEAL_HIDDEN_DETAILS",
+    "RUN_MEMORY_BYTES",
+    "RUN_PIDS",
     "SANDBOX_UID_RANGE",
     "SUBMISSION_MAX_BYTES",
     "WALL_FACTOR",
@@ -93,20 +98,34 @@ OUTPUT_KEPT_BYTES = 16 * 1024  # of the submission's stdout and stderr, shown in
 OUTPUT_KILL_BYTES = 16 * 1024**2  # more output than this stops the run
 SUBMISSION_MAX_BYTES = 4 * 1024**2  # the Python files of one submission, together
 
-# When the grader runs as root, each run gets a fresh user id from this
-# range: no file on the machine belongs to it, runs cannot signal or trace
-# each other, and RLIMIT_NPROC counts only that run's processes.
+# Each run gets a fresh user id from this range when the grader is root
+# (outside the jail, the jail's uid maps to it; in the dedicated-uid mode
+# the submission runs as it): no file on the machine belongs to it, runs
+# cannot signal or trace each other, and RLIMIT_NPROC counts only that run.
 SANDBOX_UID_RANGE = (200_000, 2_000_000)
 
-# World-writable directories that get an empty private tmpfs in the
-# sandbox, so a submission cannot leave files for another one.
+# The whole run together (every process it starts), where the grader can
+# make a cgroup for it; elsewhere only the per-process limits above hold,
+# so a run holds at most NPROC_LIMIT x AS_LIMIT_BYTES.
+RUN_MEMORY_BYTES = 2 * 1024**3
+RUN_PIDS = NPROC_LIMIT
+
+# The jail's writable space: size-limited tmpfs, gone with the jail.
+JAIL_TMP_BYTES = 64 * 1024**2  # /tmp, which holds the submission's directory
+JAIL_SHM_BYTES = 16 * 1024**2  # /dev/shm
+# Third-party packages the jail holds (the kit's runtime imports them); a
+# submission may import these, the standard library and its own files.
+JAIL_PACKAGES: tuple[str, ...] = ("numpy", "PIL")
+
+# Where a dedicated-uid run may leave files and shared memory that outlive
+# it (there is no private tmpfs in that mode): cleaned after every run.
 PRIVATE_TMP_DIRS: tuple[str, ...] = ("/tmp", "/var/tmp", "/dev/shm", "/run/lock")
 
-# Imported before the sandbox drops root: the interpreter's own files may
-# be unreadable to the sandbox user (e.g. a pyenv under /root), so a
-# submission can import these and its own files, and anything else only
-# when the sandbox user can read it. ``socket`` is here so that what stops
-# a submission from using the network is the namespace, wherever it runs.
+# Imported by the child before it is given its run, so a child started
+# ahead does this work while the run before it goes on. In the
+# dedicated-uid mode the interpreter's files may be unreadable to the run's
+# uid (a pyenv under /root): the submission can import these and its own
+# files, and anything else only when that uid can read it.
 PRELOADED_MODULES: tuple[str, ...] = (
     "array",
     "bisect",

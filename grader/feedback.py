@@ -3,7 +3,9 @@
 Texts name cells as (x, y), the way ``grid_map[x, y]`` does. Pictures
 (``--feedback DIR``) are drawn in the course's colours: the expected map,
 the submission's map, and an overlay where the cells that differ are
-magenta over a faded copy of the submission's map.
+magenta over a faded copy of the submission's map. A submission's map that
+is not the expected size is not drawn (its size came from the sandbox, and
+the details already say it); the expected one still is.
 
 >>> value_name(-2), value_name(0), value_name(7)
 ('occupied', 'free', '7')
@@ -132,16 +134,15 @@ def score_details(score: MapScore, lines: Sequence[int]) -> tuple[str, ...]:
 
 
 def sandbox_text(isolation: dict[str, object]) -> str:
+    """The table's footer line: which sandbox mode ran, and what held."""
     if not isolation:
         return "sandbox: no run started"
-    parts = [
-        f"user {isolation.get('user')}",
-        f"network {isolation.get('network')}",
-        f"files {isolation.get('files')}",
-        "private /tmp" if isolation.get("private_tmp") else "shared /tmp",
-    ]
-    if not isolation.get("interpreter_readable"):
-        parts.append("only preloaded modules importable")
+    if "mode" not in isolation:
+        return "sandbox: " + "; ".join(f"{key} {value}" for key, value in isolation.items())
+    parts = [f"{isolation.get('mode')}"]
+    for key in ("user", "namespaces", "files", "memory"):
+        if key in isolation:
+            parts.append(f"{key} {isolation[key]}")
     if isolation.get("limits", "all set") != "all set":
         parts.append(f"resource limits {isolation.get('limits')}")
     return "sandbox: " + "; ".join(parts)
@@ -211,11 +212,12 @@ def write_pictures(result: SubmissionResult, directory: Path) -> list[Path]:
         for name, expected, got in pairs:
             write_map_png(folder / f"expected_{name}.png", expected)
             written.append(folder / f"expected_{name}.png")
-            if got is None:
+            # The shape is checked before anything is drawn: a map of 0 x 10**15 cells has no bytes but no
+            # picture either, and the case's own size is the only one known to be drawable.
+            if got is None or got.shape != expected.shape:
                 continue
             write_map_png(folder / f"{name}.png", got)
             written.append(folder / f"{name}.png")
-            if got.shape == expected.shape:
-                _write_picture(folder / f"{name}_difference.png", difference_picture(expected, got))
-                written.append(folder / f"{name}_difference.png")
+            _write_picture(folder / f"{name}_difference.png", difference_picture(expected, got))
+            written.append(folder / f"{name}_difference.png")
     return written

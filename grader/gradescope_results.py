@@ -132,6 +132,8 @@ def _summary(result: SubmissionResult) -> str:
         lines.append(f"{hidden} of the {len(result.cases)} cases are hidden: they are shown when grades are published.")
     if any(case.verdict is Verdict.JE for case in result.cases):
         lines.append("The grader failed on some case (JE); the course staff will look into it and regrade.")
+    if result.sandbox.get("mode"):
+        lines.append(f"Sandbox: {result.sandbox['mode']}.")
     return "\n".join(lines)
 
 
@@ -145,6 +147,7 @@ def submission_results(result: SubmissionResult, execution_time_s: float) -> dic
         "visibility": "visible",
         "stdout_visibility": "hidden",
         "tests": tests,
+        "extra_data": {"sandbox": result.sandbox},
     }
 
 

@@ -15,16 +15,21 @@ from typing import NamedTuple
 from . import config, monitor
 from .child_pool import ChildPool
 from .feedback import printable, score_details, score_summary
+from .jail import SandboxMode, choose_mode, requested_mode
 from .monitor import Limits, SandboxRun
 from .results import CaseMaps, CaseResult
-from .sandbox import run_in_sandbox
+from .sandbox import PACKAGE_ROOT, run_in_sandbox
 from .scoring import Checks, MapScore, ScanChecker, score_maps
 from .submissions import Submission
 from .suite import GradingCase
 from .verdict import Verdict
 
-__all__ = ["GradeSettings", "grade_case", "judge_error"]
+__all__ = ["REFUSED_HIDDEN", "GradeSettings", "grade_case", "judge_error"]
 
+REFUSED_HIDDEN = (
+    "refused: hidden cases are not graded without a sandbox (bubblewrap cannot run here and the grader "
+    "is not root); install bubblewrap (apt install bubblewrap), or pass --unsandboxed to grade them anyway"
+)
 _NOT_RUN = Checks(None, None, None)
 _MEMORY_FRACTION = 0.9  # a crash at this share of the address space limit counts as out of memory
 
@@ -32,11 +37,19 @@ _MEMORY_FRACTION = 0.9  # a crash at this share of the address space limit count
 class GradeSettings(NamedTuple):
     limits: Limits = Limits()
     reveal_hidden: bool = config.REVEAL_HIDDEN_DETAILS
-    hidden_paths: tuple[str, ...] = ()  # hidden from the submission while it runs
+    secret_paths: tuple[str, ...] = ()  # what a dedicated-uid run must be unable to read (checked before grading)
+    sandbox: SandboxMode | None = None  # None: the strongest mode that works here (``sandbox_mode``)
+    unsandboxed_hidden: bool = False  # grade hidden cases even without a sandbox (--unsandboxed)
+
+    def sandbox_mode(self) -> SandboxMode:
+        """The mode runs use: ``sandbox``, else $GRADER_SANDBOX, else the strongest that works here."""
+        if self.sandbox is not None:
+            return self.sandbox
+        return choose_mode(requested_mode(), PACKAGE_ROOT).mode
 
     def describe(self) -> str:
         """The settings that change a result, for the rerun key."""
-        return repr((tuple(self.limits), self.reveal_hidden))
+        return repr((tuple(self.limits), self.reveal_hidden, self.sandbox_mode().value, self.unsandboxed_hidden))
 
 
 def _result(
@@ -65,7 +78,7 @@ def _result(
         details=tuple(printable(detail) for detail in details),
         output=printable(run.output) if run is not None else "",
         maps=maps,
-        isolation=dict(run.hello.isolation) if run is not None and run.hello is not None else None,
+        isolation=dict(run.isolation) if run is not None and run.isolation is not None else None,
     )
     if case.hidden and not settings.reveal_hidden:
         return result._replace(
@@ -92,7 +105,9 @@ def _failure_verdict(run: SandboxRun, limits: Limits) -> tuple[Verdict, str]:
         if run.fail.kind == "memory":
             return Verdict.MLE, f"ran out of memory (limit {limits.as_bytes // 2**20} MiB){where}"
         return Verdict.RTE, f"failed{where}:\n{run.details}"
-    if run.status == monitor.SIGNALLED and run.max_rss_kib * 1024 >= _MEMORY_FRACTION * limits.as_bytes:
+    if run.status == monitor.SIGNALLED and (
+        run.memory_limit_hit or run.max_rss_kib * 1024 >= _MEMORY_FRACTION * limits.as_bytes
+    ):
         return Verdict.MLE, f"ran out of memory (limit {limits.as_bytes // 2**20} MiB){where}"
     if run.status == monitor.EXITED:
         return Verdict.RTE, f"{run.details}; did the submission call os._exit()?"
@@ -134,17 +149,20 @@ def _grade(
 ) -> CaseResult:
     if submission.files is None:
         return _result(case, Verdict.RTE, submission.problem, settings)
+    mode = settings.sandbox_mode()
+    if case.hidden and mode is SandboxMode.UNSANDBOXED and not settings.unsandboxed_hidden:
+        refused = _result(case, Verdict.JE, REFUSED_HIDDEN, settings)
+        return refused._replace(message=REFUSED_HIDDEN, isolation={"mode": mode.value})
     params = case.case.params
     shape = (params.height, params.width)
     checker = ScanChecker(shape)
     run = run_in_sandbox(
         submission.files,
-        case.case.path,
-        len(case.case.records),
+        case.case,
         params.width * params.height,
         checker.add,
         settings.limits,
-        settings.hidden_paths,
+        mode,
         cancel,
         children.take() if children is not None else None,
     )

@@ -92,6 +92,8 @@ class SandboxRun(NamedTuple):
     exit_code: int | None  # negative: killed by that signal
     cpu_limit_s: float
     wall_limit_s: float
+    isolation: dict[str, object] | None = None  # what held for this run (``grader.sandbox.isolation_record``)
+    memory_limit_hit: bool = False  # the run's cgroup met its memory limit
 
 
 class Collector:
@@ -155,8 +157,11 @@ class Monitor:
         limits: Limits,
         max_cells: int,
         kill: Callable[[], None],
+        signal_in_exit_code: bool = False,
     ) -> None:
         self.kill_everything = kill
+        # bubblewrap exits with 128 + N when the process it ran died of signal N.
+        self.signal_in_exit_code = signal_in_exit_code
         self.process = process
         self.report = report
         self.collector = collector
@@ -270,6 +275,8 @@ class Monitor:
         cpu = (usage.ru_utime + usage.ru_stime) if usage is not None else 0.0  # type: ignore[attr-defined]
         max_rss = int(usage.ru_maxrss) if usage is not None else 0  # type: ignore[attr-defined]
         code = self.process.returncode
+        if code is not None and self.signal_in_exit_code and code > 128:
+            code = -(code - 128)
         collector = self.collector
         status, phase, details = self._classify(code, cpu, cpu_limit, wall_limit)
         output = self.output.decode("utf-8", errors="replace")

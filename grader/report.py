@@ -4,8 +4,8 @@ The JSON record of a submission (``schema`` 1; keys are only ever added)::
 
     {"schema": 1, "submission": "alice", "path": ".../alice/mapping.py",
      "total": 80, "max": 88, "grade": "E", "key": "<rerun hash>",
-     "sandbox": {"user": ..., "network": ..., "files": ..., "private_tmp": true,
-                 "interpreter_readable": false},
+     "sandbox": {"mode": "bubblewrap", "user": ..., "namespaces": ..., "files": ...,
+                 "memory": ..., "limits": "all set"},
      "cases": [{"name": "stage_1", "hidden": false, "verdict": "WA",
                 "e": 10, "c": 0, "points": 10, "max_points": 11,
                 "checks": {"map": false, "updates": true, "inflated": true},

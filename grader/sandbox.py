@@ -1,67 +1,58 @@
-"""Run one submission on one case in a child process, with limits, and collect its report.
+"""Run one submission on one case in a child process, isolated and limited, and collect its report.
 
-The grader's side of the sandbox (``grader.child`` is the other side):
+The grader's side of the sandbox (``grader.child`` is the other side). A
+run is isolated in one of three modes (``grader.jail.SandboxMode``):
 
-* a fresh directory holds a copy of the submission's files, nothing else;
-* the child is a fresh ``python -I`` (no current directory or user site on
-  ``sys.path``, so a file of the submission cannot shadow a module the
-  child imports as root), started in a new session with a minimal
-  environment and one BLAS thread;
-* as root, the run gets its own random user id: it owns the directory, and
-  once the run ends every process of that user is killed, whatever it
-  forked; without root, the process group is killed (a process that left
-  the group with ``setsid`` can outlive the run);
-* the child reports over a pipe whose number the submission is not told
-  (``grader.channel``); stdout and stderr share a second pipe, are kept up
-  to ``output_kept`` bytes, shown as output and never parsed;
-* CPU time, address space, file size, processes and open files are limited
-  inside the child; wall time and the amount of output by ``grader.monitor``.
+``bubblewrap``
+    The child runs in a jail of its own (``grader.jail``): an allow-list
+    root, its own user, PID, IPC, network, UTS and cgroup namespaces, no
+    capability, and writable space only in size-limited tmpfs. When the
+    run ends the jail's first process is killed, and with it its PID
+    namespace: every process the submission started dies, and its IPC
+    objects and files go with their namespaces.
+``dedicated-uid``
+    Root without namespaces (a Docker-based autograder): the child drops
+    to a fresh unprivileged uid; before grading, ``refuse_readable_secrets``
+    refuses to start while a secret path is readable by such a uid; after
+    every run, every process of that uid is killed from a process that
+    took the uid, and its IPC objects and files are removed
+    (``grader.uid_sandbox``).
+``unsandboxed``
+    No root, no namespaces: the run keeps the grader's user and only its
+    limits; ``grader.grading`` refuses hidden cases unless told otherwise.
 
-``run_in_sandbox`` hands every scan frame to ``on_scan`` as it arrives, so
-a 600-scan case is scored while it runs and no map history is kept.
+In every mode the child gets its settings (the submission's files, the
+case's log and map, its limits) as JSON on stdin, reports over a pipe
+whose number the submission is not told (``grader.channel``), and has its
+stdout and stderr captured on a second pipe, kept up to ``output_kept``
+bytes, shown as output and never parsed. CPU time, address space, file
+size, processes and open files are limited inside the child, the whole
+run's memory and processes by a cgroup where the grader can make one
+(``grader.cgroup``; otherwise a run holds at most nproc x address space),
+wall time and the amount of output by ``grader.monitor``.
+
+Scores come from the grader's own checks of raw facts, never from
+anything printed: a report counts only as ``hello`` (sent before the
+submission's code exists in the process, echoing this run's random nonce
+and the case's scan count), then exactly one frame per scan of the case in
+order, then ``done``. Expected outputs never leave the grader's process.
+What is not guaranteed: the submission shares a process with the child's
+runner, so it can find the channel and write frames itself; but to pass it
+must still produce the reference's exact maps, i.e. solve the case.
 
 ``start_child`` starts the child ahead of its run (``grader.child_pool``):
-it imports the kit and the preloaded modules, then waits for its settings,
-which name the run's files, case, user and nonce. Until then it holds
-nothing of any run, so starting it early only moves the interpreter's
-start out of the time a run takes.
-
-What is guaranteed (grader run as root, namespaces allowed):
-
-* scores come from the grader's own checks of raw facts, never from
-  anything printed; a report counts only as ``hello`` (sent before the
-  submission's code exists in the process, echoing this run's random
-  nonce and the case's scan count), then exactly one frame per scan of
-  the case in order, then ``done`` with the nonce and count; anything
-  else is a run-time error. Every fact is checked (sizes, index order,
-  changes that change, bounds), so a report can claim at most a sequence
-  of maps, which then has to be the reference's to earn a point;
-* expected outputs never leave the grader's process; the grader's tree,
-  the cases, the other submissions and the outputs are hidden; the run
-  has its own user, no network, a private /tmp and its limits.
-
-What is not: the submission shares a process with the child's runner,
-so it can find the channel and the nonce in memory and write frames
-itself. That lets it report maps it did not build with ``update_map``;
-but to pass it must still produce the reference's exact maps, i.e. solve
-the case. The child's own timings are informational; ``cpu_s`` is the
-kernel's. As root without permission to unshare mounts (a container
-without CAP_SYS_ADMIN), only file permissions protect hidden files: keep
-``testcases/hidden`` unreadable to others. Without root, the submission
-runs as the grader's user: it can read and write what the grader can,
-shares /tmp, has no network only where unprivileged user namespaces are
-allowed, and a process that called ``setsid`` may outlive the run. The
-hello's isolation report says which of these held, and the table prints it.
+it imports the kit and the preloaded modules, then waits for its settings.
+Until then it holds nothing of any run.
 """
 
 from __future__ import annotations
 
+import base64
 import contextlib
 import fcntl
 import json
 import os
 import secrets
-import shutil
 import signal
 import subprocess
 import sys
@@ -72,26 +63,39 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import NamedTuple
 
-from . import config
+from mapping_assignment.case import LOG_NAME, Case
+
+from . import config, uid_sandbox
+from .cgroup import RunCgroup
 from .channel import ScanFrame
+from .jail import JAIL_KIT, JAIL_SITE, JAIL_UID, JAIL_WORKDIR, SandboxMode, jail_argv
 from .monitor import Collector, Limits, Monitor, SandboxRun
 
 __all__ = [
     "PACKAGE_ROOT",
     "Limits",
+    "SandboxError",
     "SandboxRun",
     "StartedChild",
     "SubmissionFiles",
     "discard_child",
+    "refuse_readable_secrets",
     "run_in_sandbox",
     "start_child",
 ]
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]  # the folder holding the grader package
-_BOOT = f"import sys; sys.path.insert(0, {str(PACKAGE_ROOT)!r}); from grader.child import main; sys.exit(main())"
+_MAIN = "from grader.child import main; sys.exit(main())"
+_JAIL_BOOT = f"import sys; sys.path[:0] = [{JAIL_KIT!r}, {JAIL_SITE!r}]; {_MAIN}"
+_HOST_BOOT = f"import sys; sys.path.insert(0, {str(PACKAGE_ROOT)!r}); {_MAIN}"
 _PIPE_BYTES = 1 << 20  # the report pipe's buffer: fewer, larger reads
 _F_SETPIPE_SZ = getattr(fcntl, "F_SETPIPE_SZ", 1031)
-_KILL = shutil.which("kill") or "/bin/kill"
+_INFO_BYTES = 64 * 1024
+_REAP_WAIT_S = 2.0  # for bubblewrap to reap the killed child before it is killed itself
+
+
+class SandboxError(RuntimeError):
+    """The sandbox could not be set up; the message says why and what to do."""
 
 
 class SubmissionFiles(NamedTuple):
@@ -102,11 +106,18 @@ class SubmissionFiles(NamedTuple):
 
 
 class StartedChild(NamedTuple):
-    """A child interpreter waiting for the settings of its run."""
+    """A child interpreter waiting for the settings of its run, and what isolates it."""
 
     process: subprocess.Popen[bytes]
     report: int  # the grader's end of the report pipe
     channel_fd: int  # the number of the child's end, inside the child
+    mode: SandboxMode
+    uid: int | None  # the run's uid outside any namespace, when the grader is root
+    jail_pid: int | None  # the child in the jail, its PID namespace's first process: the namespace dies with it
+    pid_namespace: int | None  # the jail's PID namespace (inode number)
+    cgroup: RunCgroup | None
+    memory: str  # what bounds the whole run's memory
+    workdir: str  # the submission's directory as the child sees it
 
 
 _ENVIRONMENT = {
@@ -116,14 +127,116 @@ _ENVIRONMENT = {
 }
 
 
-def start_child() -> StartedChild:
-    """Start ``grader.child`` in a fresh interpreter; it waits for its settings on stdin."""
-    read_end, write_end = os.pipe()
+def _per_process_memory() -> str:
+    return (
+        f"per process only: at most {config.NPROC_LIMIT} processes x "
+        f"{config.AS_LIMIT_BYTES // 2**20} MiB of address space"
+    )
+
+
+def _read_info(info: int, process: subprocess.Popen[bytes]) -> dict[str, int]:
+    """bubblewrap's JSON about the jail it made; ``SandboxError`` with its words if it made none."""
+    data = b""
+    with os.fdopen(info, "rb") as stream:
+        while len(data) < _INFO_BYTES:
+            chunk = stream.read1(_INFO_BYTES)
+            if not chunk:
+                break
+            data += chunk
+            with contextlib.suppress(ValueError):
+                parsed = json.loads(data)
+                if isinstance(parsed, dict) and isinstance(parsed.get("child-pid"), int):
+                    return parsed
     with contextlib.suppress(OSError):
-        fcntl.fcntl(write_end, _F_SETPIPE_SZ, _PIPE_BYTES)
+        process.kill()
+    process.wait()
+    said = process.stdout.read().decode("utf-8", "replace").strip() if process.stdout is not None else ""
+    raise SandboxError(f"bubblewrap did not start the jail: {said or 'no reason given'}")
+
+
+def _start_jail(read_end: int, write_end: int) -> StartedChild:
+    as_root = os.geteuid() == 0
+    info_read, info_write = os.pipe()
+    block_read, block_write = os.pipe() if as_root else (None, None)
+    command = [os.path.realpath(sys.executable), "-I", "-S", "-B", "-u", "-c", _JAIL_BOOT]
+    argv = jail_argv(PACKAGE_ROOT, as_root, info_write, block_read, command)
+    passed = tuple(fd for fd in (write_end, info_write, block_read) if fd is not None)
     try:
         process = subprocess.Popen(
-            [sys.executable, "-I", "-B", "-u", "-c", _BOOT],
+            argv,
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            pass_fds=passed,
+            cwd="/",
+            env=_ENVIRONMENT,
+            start_new_session=True,
+        )
+    finally:
+        for fd in passed:
+            os.close(fd)
+    cgroup = None
+    try:
+        info = _read_info(info_read, process)
+        jail_pid = int(info["child-pid"])
+        uid = None
+        memory = _per_process_memory()
+        if as_root:
+            uid = secrets.SystemRandom().randrange(*config.SANDBOX_UID_RANGE)
+            # The jail's root stays root (so bubblewrap can reach the interpreter); its user is the run's own uid.
+            for name in ("uid_map", "gid_map"):
+                Path(f"/proc/{jail_pid}/{name}").write_text(f"0 0 1\n{JAIL_UID} {uid} 1\n")
+            cgroup, memory = _run_cgroup(process.pid, jail_pid)
+            assert block_write is not None
+            os.write(block_write, b"1")
+    except BaseException:
+        with contextlib.suppress(OSError):
+            process.kill()
+        process.wait()
+        if cgroup is not None:
+            cgroup.kill_and_remove()
+        os.close(read_end)
+        raise
+    finally:
+        if block_write is not None:
+            os.close(block_write)
+    namespace = info.get("pid-namespace")
+    return StartedChild(
+        process,
+        read_end,
+        write_end,
+        SandboxMode.BUBBLEWRAP,
+        uid,
+        jail_pid,
+        namespace if isinstance(namespace, int) else None,
+        cgroup,
+        memory,
+        JAIL_WORKDIR,
+    )
+
+
+def _run_cgroup(*pids: int) -> tuple[RunCgroup | None, str]:
+    cgroup, description = RunCgroup.create(
+        f"grader-run-{secrets.token_hex(6)}", config.RUN_MEMORY_BYTES, config.RUN_PIDS
+    )
+    if cgroup is None:
+        return None, f"{_per_process_memory()} (no cgroup: {description})"
+    try:
+        for pid in pids:
+            cgroup.add(pid)
+    except OSError as error:
+        cgroup.kill_and_remove()
+        return None, f"{_per_process_memory()} (no cgroup: cannot join it: {error})"
+    return cgroup, description
+
+
+def _start_on_host(read_end: int, write_end: int, mode: SandboxMode) -> StartedChild:
+    as_root = os.geteuid() == 0
+    uid = secrets.SystemRandom().randrange(*config.SANDBOX_UID_RANGE) if mode is SandboxMode.DEDICATED_UID else None
+    workdir = tempfile.mkdtemp(prefix="grader-run-")
+    try:
+        process = subprocess.Popen(
+            [sys.executable, "-I", "-B", "-u", "-c", _HOST_BOOT],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT,
@@ -134,121 +247,201 @@ def start_child() -> StartedChild:
         )
     except BaseException:
         os.close(read_end)
+        os.rmdir(workdir)
         raise
     finally:
         os.close(write_end)
-    return StartedChild(process, read_end, write_end)
+    cgroup, memory = _run_cgroup(process.pid) if as_root else (None, _per_process_memory())
+    return StartedChild(process, read_end, write_end, mode, uid, None, None, cgroup, memory, workdir)
+
+
+def start_child(mode: SandboxMode) -> StartedChild:
+    """Start ``grader.child`` in a fresh interpreter, isolated as ``mode`` says; it waits for its settings."""
+    read_end, write_end = os.pipe()
+    with contextlib.suppress(OSError):
+        fcntl.fcntl(write_end, _F_SETPIPE_SZ, _PIPE_BYTES)
+    if mode is SandboxMode.BUBBLEWRAP:
+        return _start_jail(read_end, write_end)
+    return _start_on_host(read_end, write_end, mode)
+
+
+def _exited(process: subprocess.Popen[bytes]) -> bool:
+    """Whether ``process`` has ended, without reaping it (the monitor's wait4 needs its resource usage)."""
+    if process.returncode is not None:
+        return True
+    try:
+        return os.waitid(os.P_PID, process.pid, os.WEXITED | os.WNOHANG | os.WNOWAIT) is not None
+    except ChildProcessError:
+        return True
+
+
+def _end(child: StartedChild, final: bool = False) -> None:
+    """Kill the child and everything it started; safe to call again.
+
+    In the jail the child is the first process of its PID namespace: when
+    it dies, the kernel kills every other process in the namespace.
+    """
+    if child.jail_pid is not None:
+        with contextlib.suppress(OSError):
+            os.kill(child.jail_pid, signal.SIGKILL)
+        if not final:
+            return
+        # bubblewrap exits once it has reaped the child, taking the child's CPU time with it: let it.
+        deadline = time.monotonic() + _REAP_WAIT_S
+        while not _exited(child.process) and time.monotonic() < deadline:
+            time.sleep(0.002)
+    if child.uid is not None and child.mode is SandboxMode.DEDICATED_UID:
+        uid_sandbox.kill_processes_of(child.uid, child.uid)
+    with contextlib.suppress(OSError):
+        os.killpg(child.process.pid, signal.SIGKILL)
+    if final and not _exited(child.process):
+        # Not Popen.kill: it would reap the child first, and the monitor's wait4 needs its resource usage.
+        with contextlib.suppress(OSError):
+            os.kill(child.process.pid, signal.SIGKILL)
+
+
+def _clean_up(child: StartedChild) -> list[str]:
+    """After the child is reaped: remove what the run may have left outside its namespaces."""
+    left: list[str] = []
+    if child.cgroup is not None:
+        child.cgroup.kill_and_remove()
+    if child.mode is SandboxMode.BUBBLEWRAP:
+        return left  # its files, segments and processes ended with its namespaces
+    if child.uid is not None:
+        uid_sandbox.kill_processes_of(child.uid, child.uid)
+        left += uid_sandbox.remove_ipc_of(child.uid)
+        removed = uid_sandbox.remove_files_of(child.uid, config.PRIVATE_TMP_DIRS)
+        left += [path for path in removed if path != child.workdir]
+    _remove_tree(child.workdir)
+    return left
+
+
+def _remove_tree(path: str) -> None:
+    """Remove a run's directory whatever it made inside (chmod 000, a chain thousands of levels deep)."""
+    if not os.path.isdir(path) or os.path.islink(path):
+        return
+    quiet = {"stdin": subprocess.DEVNULL, "stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    # coreutils walk any depth without recursion; chmod first, for a grader that is not root.
+    subprocess.run(["chmod", "-R", "u+rwx", "--", path], check=False, timeout=120, **quiet)
+    subprocess.run(["rm", "-rf", "--one-file-system", "--", path], check=False, timeout=120, **quiet)
+    if os.path.lexists(path):
+        raise SandboxError(f"cannot remove the run's directory {path}")
 
 
 def discard_child(child: StartedChild) -> None:
     """Stop a child that was never given a run."""
-    with contextlib.suppress(OSError):
-        child.process.kill()
+    _end(child, final=True)
     child.process.wait()
     os.close(child.report)
     for stream in (child.process.stdin, child.process.stdout):
         if stream is not None:
             with contextlib.suppress(OSError):
                 stream.close()
+    _clean_up(child)
 
 
-def _prepare(files: SubmissionFiles, uid: int | None) -> str:
-    sandbox = tempfile.mkdtemp(prefix="grader-run-")
-    for name, content in files.files:
-        path = os.path.join(sandbox, name)
-        descriptor = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o644)
-        with os.fdopen(descriptor, "wb") as stream:
-            stream.write(content)
-        if uid is not None:
-            os.chown(path, uid, uid)
-    if uid is not None:
-        os.chown(sandbox, uid, uid)
-    os.chmod(sandbox, 0o700)
-    return sandbox
+def refuse_readable_secrets(paths: Sequence[str]) -> None:
+    """``SandboxError`` when a dedicated uid could read any of ``paths``.
+
+    A fresh uid from ``SANDBOX_UID_RANGE`` owns no file and has no group but
+    its own, so what one such uid can read, every other can: one check
+    before grading holds for every run.
+    """
+    uid = secrets.SystemRandom().randrange(*config.SANDBOX_UID_RANGE)
+    readable = uid_sandbox.readable_secrets(uid, uid, list(paths))
+    if readable:
+        shown = ", ".join(readable[:5]) + (" ..." if len(readable) > 5 else "")
+        raise SandboxError(
+            f"refusing to grade: a submission running as a dedicated uid could read {shown}; "
+            "make them unreadable to others (chmod -R o-rwx), or install bubblewrap (apt install bubblewrap)"
+        )
 
 
-def _kill_everything(pid: int, uid: int | None) -> None:
-    """Kill the child and everything it started (as root: every process of its user)."""
-    if uid is not None:
-        with contextlib.suppress(OSError, subprocess.SubprocessError):
-            subprocess.run(
-                [_KILL, "-s", "KILL", "--", "-1"],
-                user=uid,
-                group=uid,
-                extra_groups=[],
-                stdin=subprocess.DEVNULL,
-                stdout=subprocess.DEVNULL,
-                stderr=subprocess.DEVNULL,
-                timeout=10,
-                check=False,
-            )
-    with contextlib.suppress(OSError):
-        os.killpg(pid, signal.SIGKILL)
-    with contextlib.suppress(OSError):
-        os.kill(pid, signal.SIGKILL)
+def _case_input(case: Case) -> dict[str, object]:
+    log = case.path / LOG_NAME if case.path.is_dir() else case.path
+    return {
+        "name": case.name,
+        "source": case.path.name,
+        "log": log.read_text(encoding="utf-8"),
+        "params": case.params._asdict(),
+    }
 
 
-def _remove(sandbox: str) -> None:
-    def unlock(function: Callable[..., object], path: str, _: object) -> None:
-        # A submission may have taken its own permissions away (chmod 000).
-        with contextlib.suppress(OSError):
-            os.chmod(os.path.dirname(path), 0o700)
-            os.chmod(path, 0o700)
-        with contextlib.suppress(OSError):
-            function(path)
-
-    if sys.version_info >= (3, 12):
-        shutil.rmtree(sandbox, onexc=unlock)
+def isolation_record(child: StartedChild, hello: dict[str, object] | None) -> dict[str, object]:
+    """What held for this run: the mode, its user, namespaces, files and memory bound; plain JSON."""
+    mode = child.mode
+    if mode is SandboxMode.BUBBLEWRAP:
+        outside = f"uid {child.uid}" if child.uid is not None else "the grader's user"
+        user = f"uid {JAIL_UID} in the jail ({outside} outside)"
+        namespaces = "user, pid, ipc, network, uts, cgroup"
+        files = "allow-list: the interpreter, numpy, Pillow, the kit's runtime; /tmp a private tmpfs"
+    elif mode is SandboxMode.DEDICATED_UID:
+        user = f"dedicated uid {child.uid}"
+        namespaces = "none"
+        files = "file permissions only (secret paths were checked unreadable to the run's uid)"
     else:
-        shutil.rmtree(sandbox, onerror=unlock)
+        user = "the grader's own"
+        namespaces = "none"
+        files = "not hidden: the submission can read what the grader can"
+    record: dict[str, object] = {
+        "mode": mode.value,
+        "user": user,
+        "namespaces": namespaces,
+        "files": files,
+        "memory": child.memory,
+    }
+    if child.uid is not None:
+        record["uid"] = child.uid
+    if hello is not None:
+        record["limits"] = hello.get("limits", "unknown")
+    return record
 
 
 def run_in_sandbox(
     files: SubmissionFiles,
-    case_path: Path,
-    scans: int,
+    case: Case,
     cells: int,
     on_scan: Callable[[ScanFrame], None],
     limits: Limits,
-    hidden: Sequence[str] = (),
+    mode: SandboxMode,
     cancel: threading.Event | None = None,
     child: StartedChild | None = None,
 ) -> SandboxRun:
-    """Run the submission on the case at ``case_path`` (``scans`` scans, maps of ``cells`` cells).
+    """Run the submission on ``case`` (maps of ``cells`` cells), isolated as ``mode`` says.
 
     ``child`` is a child started ahead by ``start_child`` (one is started
     here without it); the run owns it from now on. ``on_scan`` may raise
     ``ChannelError`` to reject a frame: the run then stops with status
     ``bad_report``. The wall time counts from when the settings are given.
     """
-    as_root = os.geteuid() == 0
-    uid = secrets.SystemRandom().randrange(*config.SANDBOX_UID_RANGE) if as_root else None
+    scans = len(case.records)
     nonce = secrets.token_hex(16)
     cpu_limit, wall_limit = limits.cpu_for(scans), limits.wall_for(scans)
     if child is None:
-        child = start_child()
+        child = start_child(mode)
+    inside_uid = child.uid if mode is SandboxMode.DEDICATED_UID else None
+    if mode is SandboxMode.BUBBLEWRAP and child.uid is not None:
+        inside_uid = JAIL_UID
     try:
-        sandbox = _prepare(files, uid)
+        settings = {
+            "case": _case_input(case),
+            "submission": files.main,
+            "files": [[name, base64.b64encode(content).decode("ascii")] for name, content in files.files],
+            "workdir": child.workdir,
+            "nonce": nonce,
+            "channel_fd": child.channel_fd,
+            "uid": inside_uid,
+            "gid": inside_uid,
+            "shared_user": mode is SandboxMode.UNSANDBOXED,
+            "cpu_s": cpu_limit,
+            "as_bytes": limits.as_bytes,
+            "fsize_bytes": limits.fsize_bytes,
+            "nproc": limits.nproc,
+            "nofile": limits.nofile,
+        }
     except BaseException:
         discard_child(child)
         raise
-    settings = {
-        "case": str(case_path.resolve()),
-        "submission": files.main,
-        "sandbox": sandbox,
-        "nonce": nonce,
-        "channel_fd": child.channel_fd,
-        "uid": uid,
-        "gid": uid,
-        "hidden": list(hidden),
-        "keep": [sys.prefix, sys.base_prefix, os.path.dirname(os.__file__), sandbox],
-        "private_dirs": list(config.PRIVATE_TMP_DIRS),
-        "cpu_s": cpu_limit,
-        "as_bytes": limits.as_bytes,
-        "fsize_bytes": limits.fsize_bytes,
-        "nproc": limits.nproc,
-        "nofile": limits.nofile,
-    }
     process = child.process
     started = time.monotonic()
     watch = Monitor(
@@ -257,7 +450,8 @@ def run_in_sandbox(
         Collector(nonce, scans, on_scan),
         limits,
         4 * cells + 1024,
-        lambda: _kill_everything(process.pid, uid),
+        lambda: _end(child),
+        signal_in_exit_code=mode is SandboxMode.BUBBLEWRAP,
     )
     try:
         assert process.stdin is not None
@@ -266,12 +460,20 @@ def run_in_sandbox(
             process.stdin.close()
         watch.loop(started + wall_limit, cancel)
     finally:
-        _kill_everything(process.pid, uid)
+        _end(child, final=True)
         watch.reap()
         os.close(child.report)
         for stream in (process.stdin, process.stdout):
             if stream is not None:
                 with contextlib.suppress(OSError):
                     stream.close()
-        _remove(sandbox)
-    return watch.conclude(cpu_limit, wall_limit, time.monotonic() - started)
+        memory_hit = child.cgroup is not None and child.cgroup.memory_limit_hit()
+        left = _clean_up(child)
+    hello = watch.collector.hello
+    isolation = isolation_record(child, hello.isolation if hello is not None else None)
+    if left:
+        isolation["cleaned"] = left
+    if child.pid_namespace is not None:
+        isolation["pid_namespace"] = child.pid_namespace
+    run = watch.conclude(cpu_limit, wall_limit, time.monotonic() - started)
+    return run._replace(isolation=isolation, memory_limit_hit=memory_hit)

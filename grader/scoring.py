@@ -134,8 +134,12 @@ class ScanChecker:
     cells the reference wrote, so a run never waits for the expected
     outputs to be computed. ``add`` raises ``ChannelError`` for a frame
     that cannot be a true account of a map (indices out of order,
-    "changes" that change nothing), which ends the run as a corrupted
-    report.
+    "changes" that change nothing, a whole map larger than the case's),
+    which ends the run as a corrupted report.
+
+    Nothing here is allocated from a shape the child reported: the map is
+    the case's, or a copy of a whole map the reader already holds, and that
+    is never larger than the case's map.
     """
 
     def __init__(self, shape: tuple[int, int]) -> None:
@@ -178,8 +182,10 @@ class ScanChecker:
     def _apply(self, frame: ScanFrame) -> Bounds | str | None:
         """Apply the frame to the map; the bounds of the changed cells, or why they are unknown."""
         if frame.full is not None:
-            self.cells = frame.full.copy()
             height, width = frame.shape
+            if frame.full.size > self.shape[0] * self.shape[1]:
+                raise ChannelError(f"scan frame {frame.index}: a {width}x{height} map is larger than the case's")
+            self.cells = frame.full.copy()
             return f"the map returned after this scan is {width}x{height} cells"
         if frame.shape != self.cells.shape:
             raise ChannelError(f"scan frame {frame.index}: a change list for a map of another size")

@@ -28,7 +28,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import stat
 import sys
 import time
 import traceback
@@ -36,11 +35,12 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 import grader
-from grader.batch import hidden_paths_for
+from grader.batch import secret_paths_for
 from grader.feedback import format_submission
 from grader.gradescope_results import failure_results, submission_results
 from grader.grading import GradeSettings
-from grader.sandbox import Limits
+from grader.jail import SandboxMode, choose_mode, requested_mode
+from grader.sandbox import PACKAGE_ROOT, Limits, refuse_readable_secrets
 from grader.submissions import MAIN_NAME, Submission, find_submissions
 from grader.suite import GradingCase, find_case_paths, load_cases
 from mapping_assignment.atomic_write import write_text_atomically
@@ -178,12 +178,8 @@ def _cases(layout: AutograderLayout) -> list[GradingCase]:
 
 
 def _warn_about_exposure(isolation: dict[str, object], layout: AutograderLayout) -> None:
-    files = str(isolation.get("files", ""))
-    hidden = layout.testcases / "hidden"
-    readable = hidden.is_dir() and bool(hidden.stat().st_mode & (stat.S_IROTH | stat.S_IXOTH))
-    if files.startswith("not hidden"):
-        state = "readable by others: hidden cases exposed" if readable else "unreadable to others (run_autograder)"
-        print(f"warning: the sandbox could not hide files ({files}); {hidden} is {state}")
+    if isolation.get("mode") == SandboxMode.UNSANDBOXED.value:
+        print(f"warning: no sandbox ran: the hidden cases of {layout.testcases / 'hidden'} were refused")
 
 
 def grade_submission(
@@ -197,8 +193,12 @@ def grade_submission(
     started = time.monotonic()
     submission = _submission(layout)
     cases = _cases(layout)
-    hidden = hidden_paths_for([submission], cases, [layout.results])
-    settings = GradeSettings(Limits(), hidden_paths=hidden)
+    secrets = secret_paths_for([submission], cases, [layout.results])
+    choice = choose_mode(requested_mode(), PACKAGE_ROOT)
+    print(f"sandbox: {choice.mode.value}" + (f" ({choice.note})" if choice.note else ""))
+    if choice.mode is SandboxMode.DEDICATED_UID:
+        refuse_readable_secrets(secrets)  # a SandboxError: the grader cannot run safely, a visible failure
+    settings = GradeSettings(Limits(), secret_paths=secrets, sandbox=choice.mode)
     workers = min(jobs if jobs is not None else available_cores(), len(cases))
     print(f"grading {submission.path} on {len(cases)} cases, {workers} at a time, within {time_budget_s:g} s")
     result = grade_within(submission, cases, settings, workers, time_budget_s)

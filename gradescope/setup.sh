@@ -15,9 +15,10 @@ VENV="${AUTOGRADER_VENV:-/opt/mapping-autograder}"
 
 export DEBIAN_FRONTEND=noninteractive
 apt-get update
-# procps brings /usr/bin/kill, with which the grader stops every process a
-# submission started; minimal images may lack it.
-apt-get install -y --no-install-recommends python3 python3-venv python3-pip procps ca-certificates
+# bubblewrap is the jail each run goes in (where the container allows user
+# namespaces; otherwise the grader runs each submission as a dedicated uid
+# and says so).
+apt-get install -y --no-install-recommends python3 python3-venv python3-pip bubblewrap ca-certificates
 
 python3 - <<'PYTHON'
 import sys
@@ -32,10 +33,11 @@ python3 -m venv "$VENV"
 "$VENV/bin/python" -m pip install --no-cache-dir --upgrade pip
 "$VENV/bin/python" -m pip install --no-cache-dir -r "$SOURCE/requirements.txt"
 
-# The hidden cases' files are readable by root only: where the container
-# refuses the grader a mount namespace, permissions are what keeps a
-# submission (run as an unprivileged user of its own) from reading them.
-chmod -R go-rwx "$SOURCE/testcases"
+# The grader's tree and the cases are readable by root only: where the
+# container refuses bubblewrap its namespaces, permissions are what keeps
+# a submission (run as a dedicated unprivileged uid) from reading them,
+# and the grader refuses to start while any of them is readable.
+chmod -R go-rwx "$SOURCE"
 
 # Fail the image build now, not the first submission, if something is missing.
 cd "$SOURCE"

@@ -1,7 +1,9 @@
 """Draw a map as a PNG in the course's colours, and read such a PNG back.
 
 Image row 0 is the top of the map (cell row ``height - 1``), so the picture
-looks like the world seen from above with y pointing up.
+looks like the world seen from above with y pointing up. A map is drawn
+only when it is two-dimensional with 1 to ``MAX_PICTURE_CELLS`` cells;
+anything else raises ``ValueError`` before a pixel is allocated.
 
 >>> import numpy as np
 >>> cells = np.array([[-1, 0], [-2, -128]], dtype=np.int8)  # [y, x]
@@ -10,6 +12,10 @@ looks like the world seen from above with y pointing up.
 [[255, 255, 0], [255, 0, 0]]
 >>> np.array_equal(rgb_to_cells(image), cells)
 True
+>>> cells_to_rgb(np.empty((0, 10**15), dtype=np.int8))
+Traceback (most recent call last):
+...
+ValueError: cannot draw a map of 1000000000000000x0 cells: a picture holds 1 to 67108864 cells
 """
 
 from __future__ import annotations
@@ -23,7 +29,16 @@ from PIL import Image
 
 from .atomic_write import write_bytes_atomically
 
-__all__ = ["COLOURS", "OTHER_COLOUR", "cells_to_rgb", "read_map_png", "rgb_to_cells", "write_map_png"]
+__all__ = [
+    "COLOURS",
+    "MAX_PICTURE_CELLS",
+    "OTHER_COLOUR",
+    "cells_to_rgb",
+    "check_drawable",
+    "read_map_png",
+    "rgb_to_cells",
+    "write_map_png",
+]
 
 UNKNOWN, FREE, C_SPACE, OCCUPIED = -1, 0, -128, -2  # as stored in the int8 grid
 
@@ -34,10 +49,25 @@ COLOURS: dict[int, tuple[int, int, int]] = {
     C_SPACE: (255, 0, 0),
 }
 OTHER_COLOUR = (0, 0, 255)  # any value that is none of the four
+# Below Pillow's decompression-bomb limit (about 89 million pixels), so every picture written here reads back.
+MAX_PICTURE_CELLS = 1 << 26
+
+
+def check_drawable(shape: tuple[int, ...]) -> None:
+    """Raise ``ValueError`` unless a map of ``shape`` (height, width) can be drawn.
+
+    Each side is checked on its own, since a side of 0 makes any product pass.
+    """
+    if len(shape) != 2:
+        raise ValueError(f"cannot draw an array of shape {shape}: a map has two dimensions")
+    height, width = (int(side) for side in shape)
+    if not (0 < height <= MAX_PICTURE_CELLS and 0 < width <= MAX_PICTURE_CELLS and height * width <= MAX_PICTURE_CELLS):
+        raise ValueError(f"cannot draw a map of {width}x{height} cells: a picture holds 1 to {MAX_PICTURE_CELLS} cells")
 
 
 def cells_to_rgb(cells: np.ndarray) -> np.ndarray:
-    """An (height, width, 3) ``uint8`` picture of ``cells`` (indexed ``[y, x]``)."""
+    """An (height, width, 3) ``uint8`` picture of ``cells`` (indexed ``[y, x]``); see ``check_drawable``."""
+    check_drawable(np.shape(cells))
     cells = np.asarray(cells, dtype=np.int8)
     palette = np.empty((256, 3), dtype=np.uint8)
     palette[:] = OTHER_COLOUR

@@ -10,15 +10,18 @@ from grader_cases import REFERENCE, TEST_LIMITS, small_records, write_case
 from grader import child_pool
 from grader.child_pool import ChildPool
 from grader.grading import GradeSettings, grade_case
+from grader.jail import SandboxMode
 from grader.sandbox import StartedChild, discard_child, start_child
 from grader.submissions import find_submissions
 from grader.suite import load_cases
 from grader.verdict import Verdict
 
+MODE = GradeSettings().sandbox_mode()  # the mode grading uses here: the jail where bubblewrap runs
+
 
 def test_pool_keeps_ahead_children_waiting_and_never_more_than_the_runs_left() -> None:
     taken: list[StartedChild] = []
-    with ChildPool(runs=3, ahead=2) as pool:
+    with ChildPool(runs=3, ahead=2, mode=MODE) as pool:
         assert pool.waiting == 2
         taken.append(pool.take())
         assert pool.waiting == 2  # the third run's child was started as the first was taken
@@ -34,7 +37,7 @@ def test_pool_keeps_ahead_children_waiting_and_never_more_than_the_runs_left() -
 
 
 def test_close_stops_the_children_no_run_took() -> None:
-    pool = ChildPool(runs=5, ahead=2)
+    pool = ChildPool(runs=5, ahead=2, mode=MODE)
     with pool:
         waiting = list(pool._waiting)
     assert len(waiting) == 2 and pool.waiting == 0
@@ -44,11 +47,11 @@ def test_close_stops_the_children_no_run_took() -> None:
 
 
 def test_a_child_that_cannot_be_started_ahead_costs_nothing(monkeypatch: pytest.MonkeyPatch) -> None:
-    def refuse() -> StartedChild:
+    def refuse(mode: SandboxMode) -> StartedChild:
         raise OSError(24, "Too many open files")
 
     monkeypatch.setattr(child_pool, "start_child", refuse)
-    with ChildPool(runs=3, ahead=1) as pool:
+    with ChildPool(runs=3, ahead=1, mode=MODE) as pool:
         assert pool.waiting == 0
         with pytest.raises(OSError, match="Too many open files"):
             pool.take()  # the run itself cannot start: that error is the run's
@@ -59,7 +62,7 @@ def test_a_child_that_cannot_be_started_ahead_costs_nothing(monkeypatch: pytest.
 
 
 def test_pool_of_no_runs_starts_nothing() -> None:
-    with ChildPool(runs=0, ahead=4) as pool:
+    with ChildPool(runs=0, ahead=4, mode=MODE) as pool:
         assert pool.waiting == 0
 
 
@@ -67,7 +70,7 @@ def test_run_on_a_child_started_ahead_is_graded_as_on_a_fresh_one(tmp_path: Path
     [case] = load_cases([write_case(tmp_path / "case", small_records(3))])
     [submission] = find_submissions([REFERENCE])
     settings = GradeSettings(TEST_LIMITS, True)
-    with ChildPool(runs=1, ahead=1) as pool:
+    with ChildPool(runs=1, ahead=1, mode=MODE) as pool:
         ahead = grade_case(submission, case, settings, children=pool)
     fresh = grade_case(submission, case, settings)
     assert ahead.verdict is fresh.verdict is Verdict.AC

@@ -2,6 +2,14 @@
 
 from __future__ import annotations
 
+import json
+import math
+import os
+import random
+import subprocess
+import sys
+import time
+
 import numpy as np
 import pytest
 
@@ -20,6 +28,10 @@ from grader.channel import (
     encode_phase,
     encode_scan,
 )
+from grader.expected import Expected
+from grader.monitor import BAD_REPORT, Collector, Limits, Monitor
+from grader.scoring import ScanChecker, score_maps
+from grader.verdict import Verdict
 
 
 def a_run() -> bytes:
@@ -83,3 +95,196 @@ def test_reader_reports_a_frame_cut_short() -> None:
     reader = FrameReader(max_cells=100)
     reader.feed(a_run()[:-3])
     assert reader.pending
+
+
+# --- a hostile child: whatever it writes, the reader raises ChannelError and nothing else ---------------------------
+
+HELLO = b'{"t":"hello","nonce":"n0","scans":2,"workdir":"/w","cpu_start_s":0.1,"isolation":'
+
+
+def test_header_nested_30000_deep_is_a_channel_error() -> None:
+    with pytest.raises(ChannelError, match="nested more than 8 levels"):
+        FrameReader(max_cells=100).feed(b"[" * 30000 + b"\n")
+
+
+def test_header_nested_30000_deep_inside_hello_is_a_channel_error() -> None:
+    with pytest.raises(ChannelError, match="nested more than 8 levels"):
+        FrameReader(max_cells=100).feed(HELLO + b"[" * 30000 + b"]" * 30000 + b"}\n")
+
+
+def test_header_nested_8_deep_is_read_and_9_deep_is_not() -> None:
+    seven = b'{"a":' * 6 + b"[1]" + b"}" * 6  # 7 levels inside the header's own object
+    [hello] = FrameReader(max_cells=100).feed(HELLO + seven + b"}\n")
+    assert isinstance(hello, HelloFrame)
+    with pytest.raises(ChannelError, match="nested more than 8 levels"):
+        FrameReader(max_cells=100).feed(HELLO + b'{"a":' + seven + b"}}\n")
+
+
+def test_brackets_and_escaped_quotes_inside_a_string_are_no_nesting() -> None:
+    details = 'x\\"' + "[" * 10000 + '\\\\" {'
+    [frame] = FrameReader(max_cells=100).feed(encode_fail("error", "update_map on scan 0", details))
+    assert frame.details == details
+
+
+def test_integer_of_5000_digits_is_a_channel_error() -> None:
+    line = b'{"t":"scan","i":' + b"9" * 5000 + b',"shape":[1,1],"full":true,"changed":0,"update":{"error":""}}\n'
+    with pytest.raises(ChannelError, match="more than 20 digits"):
+        FrameReader(max_cells=100).feed(line)
+
+
+@pytest.mark.parametrize("number", [b"1e999", b"-1e999", b"1" + b"0" * 400 + b".0", b"NaN", b"Infinity", b"-Infinity"])
+def test_number_that_is_not_a_finite_float_is_a_channel_error(number: bytes) -> None:
+    line = b'{"t":"done","nonce":"n","scans":1,"update_s":' + number + b',"inflate_s":0,"inflated":{"error":"x"}}\n'
+    with pytest.raises(ChannelError, match=r"not a finite float|not allowed"):
+        FrameReader(max_cells=100).feed(line)
+
+
+@pytest.mark.parametrize(
+    "line",
+    [
+        b'{"t":"scan","i":0,"shape":[0,1000000000000000],"full":true,"changed":0,"update":{"error":""}}\n',
+        b'{"t":"scan","i":0,"shape":[1000000000000000,0],"full":false,"changed":0,"update":{"error":""}}\n',
+        b'{"t":"scan","i":0,"shape":[0,101],"full":true,"changed":0,"update":{"error":""}}\n',
+        b'{"t":"done","nonce":"n","scans":1,"update_s":0,"inflate_s":0,"inflated":{"shape":[0,1000000000000000]}}\n',
+    ],
+)
+def test_shape_with_a_side_beyond_max_cells_is_a_channel_error_even_with_no_cell(line: bytes) -> None:
+    with pytest.raises(ChannelError, match="larger than the grader accepts"):
+        FrameReader(max_cells=100).feed(line)
+
+
+def test_a_refused_value_is_quoted_on_one_short_line() -> None:
+    line = b'{"t":"scan","i":"' + b"\\n" * 5000 + b'","shape":[1,1],"full":true,"changed":0,"update":{"error":""}}\n'
+    with pytest.raises(ChannelError) as refused:
+        FrameReader(max_cells=100).feed(line + b"\x00")
+    assert "\n" not in str(refused.value) and len(str(refused.value)) < 200
+
+
+def frames_of(stream: bytes) -> list[tuple[dict, bytes]]:
+    """The (header, payload) of every frame of a stream the encoders wrote."""
+    reader, frames, start = FrameReader(max_cells=100), [], 0
+    for end in range(1, len(stream) + 1):
+        if reader.feed(stream[end - 1 : end]):
+            line, _, payload = stream[start:end].partition(b"\n")
+            frames.append((json.loads(line), payload))
+            start = end
+    return frames
+
+
+ODD_VALUES: list[object] = [
+    None, True, False, 0, -1, 1, 6, 2**31, 2**62 + 1, 10**19, 0.5, -0.0, 1e308, math.inf, math.nan, "", "x", "scan",
+    [], [0], [1, 1], [2, 3], [0, 10**15], [-1, 2], [1, True], [[1]], {}, {"error": "e"}, {"shape": [2, 3]},
+    {"x": 0, "y": 0, "width": 1, "height": 1, "data": 1}, {"x": "0", "data": 0},
+]  # fmt: skip
+ODD_BYTES = [b"[" * 40, b"{" * 12, b"]", b"}", b"9" * 30, b"1e999", b"-", b'"', b"\\", b"\\u", b"\n", b"\x00",
+             b"\xff", b"null", b",", b":", b"[0,1000000000000000]", b"-0", b"1.5e", b"\n\n"]  # fmt: skip
+
+
+def mutate_header(header: dict, rng: random.Random) -> dict:
+    header = json.loads(json.dumps(header))
+    target = header
+    while isinstance(target.get(key := rng.choice(sorted(target))), dict) and target[key] and rng.random() < 0.6:
+        target = target[key]
+    choice = rng.random()
+    if choice < 0.15:
+        del target[key]
+    elif choice < 0.25:
+        target[rng.choice(["extra", "t", "error", "shape", "data"])] = rng.choice(ODD_VALUES)
+    else:
+        target[key] = rng.choice(ODD_VALUES)
+    return header
+
+
+def mutate_bytes(stream: bytes, rng: random.Random) -> bytes:
+    data = bytearray(stream)
+    for _ in range(rng.randint(1, 4)):
+        at, choice = rng.randrange(len(data) + 1), rng.random()
+        if choice < 0.3 and data:
+            data[min(at, len(data) - 1)] = rng.randrange(256)
+        elif choice < 0.6:
+            data[at:at] = rng.choice(ODD_BYTES)
+        elif choice < 0.8:
+            del data[at : at + rng.randint(1, 8)]
+        else:
+            data[at : at + rng.randint(0, 8)] = rng.randbytes(rng.randint(0, 8))
+    return bytes(data)
+
+
+def fuzzed_stream(frames: list[tuple[dict, bytes]], rng: random.Random) -> bytes:
+    """The run with one of its headers changed, one payload cut, or a few bytes anywhere changed."""
+    frames = list(frames)
+    at, choice = rng.randrange(len(frames)), rng.random()
+    header, payload = frames[at]
+    if choice < 0.5:
+        frames[at] = mutate_header(header, rng), payload
+    elif choice < 0.6:
+        frames[at] = header, payload[: rng.randrange(len(payload) + 1)] + rng.randbytes(rng.randint(0, 6))
+    stream = b"".join(json.dumps(h, separators=(",", ":")).encode("ascii") + b"\n" + p for h, p in frames)
+    return mutate_bytes(stream, rng) if choice >= 0.6 else stream
+
+
+def test_fuzzed_streams_raise_nothing_but_channel_errors_from_a_check() -> None:
+    """Mutated runs go through all the monitor does with a frame (reader, collector, checker) and are scored."""
+    rng = random.Random(2410)
+    frames = frames_of(a_run())
+    cells = np.full((2, 3), -1, np.int8)
+    expected = Expected(cells, cells, cells, [(2, 1, 2, 1), None])
+    started, refused, scored = time.perf_counter(), 0, 0
+    for trial in range(1500):
+        stream = fuzzed_stream(frames, rng)
+        reader = FrameReader(max_cells=rng.choice([0, 6, 6, 100]))
+        checker = ScanChecker((2, 3))
+        collector = Collector("n0", 2, checker.add)
+        cuts = sorted(rng.sample(range(len(stream) + 1), min(3, len(stream) + 1)))
+        try:
+            for start, end in zip([0, *cuts], [*cuts, len(stream)], strict=True):
+                for frame in reader.feed(stream[start:end]):
+                    collector.take(frame)
+        except ChannelError as error:
+            refused += 1
+            # A cause means a check let the frame through and the reader's last resort caught it: a gap to close.
+            assert error.__cause__ is None, f"trial {trial}: {stream!r} got past the checks: {error.__cause__!r}"
+            assert "\n" not in str(error), f"trial {trial}: a reason of several lines: {error}"
+            continue
+        if collector.done is not None:
+            done = collector.done
+            score_maps(
+                expected, checker.cells, done.inflated, checker.summary(expected.touched_bounds), done.inflated_error
+            )
+            scored += 1
+    assert refused > 500 and scored > 50  # the mutations reach the checks, and some runs the scoring
+    assert time.perf_counter() - started < 5.0
+
+
+@pytest.mark.parametrize(
+    ("hostile", "reason"),
+    [
+        (b"[" * 30000 + b"\n", "nested more than 8 levels"),
+        (encode_hello("n0", 2, "/w", 0.1, {}) + b'{"t":"phase","phase":"x","n":' + b"9" * 5000 + b"}\n", "20 digits"),
+    ],
+)
+def test_a_hostile_report_is_the_submissions_rte_on_one_line(hostile: bytes, reason: str) -> None:
+    """A child writes the bytes to its channel; the monitor ends the run as a corrupted report, never a JE."""
+    read_end, write_end = os.pipe()
+    script = "import os, sys; os.write(int(sys.argv[1]), bytes.fromhex(sys.argv[2]))"
+    process = subprocess.Popen(
+        [sys.executable, "-c", script, str(write_end), hostile.hex()],
+        pass_fds=(write_end,),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+    )
+    os.close(write_end)
+    try:
+        watch = Monitor(process, read_end, Collector("n0", 2, lambda frame: None), Limits(), 100, process.kill)
+        watch.loop(time.monotonic() + 30.0, None)
+        watch.reap()
+        run = watch.conclude(10.0, 30.0, 0.1)
+    finally:
+        os.close(read_end)
+        assert process.stdout is not None
+        process.stdout.close()
+    assert run.status == BAD_REPORT and reason in run.details and "\n" not in run.details
+    from grader.grading import _failure_verdict  # here: the sandbox modules it imports are not needed above
+
+    verdict, message = _failure_verdict(run, Limits())
+    assert verdict is Verdict.RTE and reason in message and "\n" not in message

@@ -16,7 +16,7 @@ import pytest
 from grader_cases import GOLDEN, TEST_LIMITS, small_records, wait_until_no_sandbox_process, write_case
 
 from conftest import REPO
-from grader.batch import hidden_paths_for
+from grader.batch import secret_paths_for
 from grader.grading import GradeSettings, grade_case
 from grader.results import CaseResult
 from grader.submissions import find_submissions
@@ -50,7 +50,7 @@ def grade(cases: list[GradingCase]) -> Callable[[Path], CaseResult]:
     def run(path: Path) -> CaseResult:
         if path not in graded:
             [submission] = find_submissions([path])
-            settings = GradeSettings(TEST_LIMITS, False, hidden_paths_for([submission], cases))
+            settings = GradeSettings(TEST_LIMITS, False, secret_paths_for([submission], cases))
             graded[path] = grade_case(submission, cases[0], settings)
         return graded[path]
 
@@ -109,7 +109,7 @@ def test_exit_at_import_says_where(grade: Callable[[Path], CaseResult]) -> None:
 
 def test_hidden_case_shows_verdict_only(cases: list[GradingCase]) -> None:
     [submission] = find_submissions([GOLDEN / "run_time_error" / "raises_in_init.py"])
-    result = grade_case(submission, cases[1], GradeSettings(TEST_LIMITS, False, hidden_paths_for([submission], cases)))
+    result = grade_case(submission, cases[1], GradeSettings(TEST_LIMITS, False, secret_paths_for([submission], cases)))
     assert result.hidden and result.verdict is Verdict.RTE
     assert "broken on purpose" not in result.message and result.details == () and result.output == ""
 
@@ -117,12 +117,13 @@ def test_hidden_case_shows_verdict_only(cases: list[GradingCase]) -> None:
 requires_root = pytest.mark.skipif(not AS_ROOT, reason="the sandbox hides files and drops privileges only as root")
 
 
-@requires_root
-def test_sandbox_reports_its_isolation(grade: Callable[[Path], CaseResult]) -> None:
+def test_sandbox_reports_its_mode_and_what_held(grade: Callable[[Path], CaseResult]) -> None:
     result = grade(GOLDEN / "wrong_answer" / "patches_grid_map.py")
     isolation = result.isolation or {}
-    assert "dropped from root" in str(isolation["user"])
-    assert isolation["private_tmp"] is True and "mount namespace" in str(isolation["files"])
+    assert isolation["mode"] in ("bubblewrap", "dedicated-uid", "unsandboxed")
+    assert {"user", "namespaces", "files", "memory", "limits"} <= set(isolation)
+    if isolation["mode"] == "bubblewrap":
+        assert "uid 1000 in the jail" in str(isolation["user"]) and "pid" in str(isolation["namespaces"])
 
 
 @requires_root

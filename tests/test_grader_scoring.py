@@ -230,3 +230,10 @@ def test_compare_maps_lists_the_first_cells_in_row_order() -> None:
     got[2, 0] = got[0, 3] = -1
     assert compare_maps(expected, got).first == ((3, 0, 0, -1), (0, 2, 0, -1))
     assert compare_maps(expected, np.zeros((2, 2), np.int8)).shape == (2, 2)
+
+
+def test_whole_map_larger_than_the_case_is_refused() -> None:
+    large = np.full((SHAPE[0] + 1, SHAPE[1]), 0, np.int8)
+    frame = ScanFrame(0, large.shape, large, np.empty(0), np.empty(0, np.int8), facts(0, 0, 1, 1, large))
+    with pytest.raises(ChannelError, match="larger than the case's"):
+        ScanChecker(SHAPE).add(frame)

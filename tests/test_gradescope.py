@@ -320,26 +320,26 @@ def test_time_budget_stops_a_sleeping_submission_and_still_writes_every_test(roo
     assert "autograder's 2 s for all cases ran out" in document["tests"][0]["output"]
 
 
-@pytest.mark.skipif(os.geteuid() != 0 or shutil.which("capsh") is None, reason="needs root and capsh")
-def test_without_a_mount_namespace_the_hidden_cases_stay_unreadable(root: Path) -> None:
-    """A container without CAP_SYS_ADMIN: the grader falls back to file permissions."""
+@pytest.mark.skipif(os.geteuid() != 0, reason="the dedicated-uid mode needs root")
+def test_without_namespaces_each_run_has_a_dedicated_uid_and_the_hidden_cases_stay_unreadable(root: Path) -> None:
+    """A container that refuses bubblewrap its namespaces, as $GRADER_SANDBOX forces here: file permissions."""
     (root / "submission" / "mapping.py").write_text(
         STUB.read_text() + f"\ntry:\n    open({str(root / 'source' / 'testcases' / 'hidden')!r} + '/x')\n"
         "except PermissionError:\n    print('hidden cases: permission denied')\nexcept OSError:\n    print('hidden!')\n"
     )
     environment = {key: value for key, value in os.environ.items() if not key.startswith("AUTOGRADER_")}
-    environment.update(AUTOGRADER_ROOT=str(root), AUTOGRADER_PYTHON=sys.executable)
+    environment.update(AUTOGRADER_ROOT=str(root), AUTOGRADER_PYTHON=sys.executable, GRADER_SANDBOX="dedicated-uid")
     finished = subprocess.run(
-        ["capsh", "--drop=cap_sys_admin", "--", "-c", str(root / "source" / "run_autograder")],
+        [str(root / "source" / "run_autograder")],
         env=environment,
         capture_output=True,
         text=True,
         timeout=RUN_TIMEOUT_S,
         check=False,
     )
-    assert "unshare(CLONE_NEWNS) was refused" in finished.stdout, finished.stdout + finished.stderr
-    assert "testcases/hidden is unreadable to others" in finished.stdout
+    assert "sandbox: dedicated-uid" in finished.stdout, finished.stdout + finished.stderr
     document = json.loads((root / "results" / "results.json").read_text())
     check_shape(document)
     assert len(document["tests"]) == 16
     assert "hidden cases: permission denied" in document["tests"][0]["output"]
+    assert document["extra_data"]["sandbox"]["mode"] == "dedicated-uid"

@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from mapping_assignment.render import OTHER_COLOUR, cells_to_rgb, read_map_png, rgb_to_cells, write_map_png
+from mapping_assignment.render import (
+    MAX_PICTURE_CELLS,
+    OTHER_COLOUR,
+    cells_to_rgb,
+    read_map_png,
+    rgb_to_cells,
+    write_map_png,
+)
 
 
 def test_row_zero_of_the_picture_is_the_top_of_the_map():
@@ -41,3 +48,24 @@ def test_reading_a_picture_with_a_foreign_colour_names_the_pixel(tmp_path):
 def test_rgb_to_cells_rejects_a_grey_scale_array():
     with pytest.raises(ValueError, match="expected an RGB picture"):
         rgb_to_cells(np.zeros((2, 2), dtype=np.uint8))
+
+
+def test_map_of_0_by_10_to_the_15_cells_is_refused_before_a_pixel_is_allocated(tmp_path):
+    cells = np.empty((0, 10**15), dtype=np.int8)  # no byte, but no picture either
+    with pytest.raises(ValueError, match="cannot draw a map of 1000000000000000x0 cells"):
+        cells_to_rgb(cells)
+    with pytest.raises(ValueError, match="cannot draw"):
+        write_map_png(tmp_path / "map.png", cells)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("shape", [(5, 0), (0, 5), (1, MAX_PICTURE_CELLS + 1), (MAX_PICTURE_CELLS // 2 + 1, 2)])
+def test_map_with_an_empty_or_too_long_side_is_refused(shape):
+    cells = np.broadcast_to(np.int8(0), shape)  # a view of one byte, whatever the shape
+    with pytest.raises(ValueError, match=f"cannot draw a map of {shape[1]}x{shape[0]} cells"):
+        cells_to_rgb(cells)
+
+
+def test_an_array_that_is_not_two_dimensional_is_refused():
+    with pytest.raises(ValueError, match="a map has two dimensions"):
+        cells_to_rgb(np.zeros((2, 2, 2), dtype=np.int8))

@@ -1,0 +1,279 @@
+"""The bubblewrap jail a submission runs in, and the choice of sandbox mode.
+
+``jail_argv`` builds the ``bwrap`` command line of one run. The jail's root
+is an empty tmpfs holding, read-only, only what the run needs:
+
+* the interpreter's binary, its shared library and its standard library
+  (its ``site-packages`` is covered by an empty tmpfs), the system's
+  shared-library directories and ``/etc/ld.so.cache``;
+* ``JAIL_PACKAGES`` from the grader's site-packages (numpy, Pillow) with
+  the shared libraries their wheels carry, under ``/kit/site``;
+* the kit's runtime modules under ``/kit``: ``mapping_assignment/`` and the
+  few grader modules of the child side (``JAIL_GRADER_MODULES``); never the
+  reference solutions, the tests, the cases or their expected outputs.
+
+The submission's files and the case's input reach the child through its
+settings on stdin and are written into ``/tmp``, a size-limited tmpfs that
+disappears with the jail. ``/proc`` is that of the jail's own PID
+namespace, ``/dev`` holds the usual character devices only, there is no
+``/sys`` and no home directory, and the environment is cleared.
+
+Namespaces: user, PID, IPC, network, UTS and cgroup, ``--die-with-parent``,
+``--new-session``, every capability dropped. As root, the user namespace
+maps the jail's root to root (so bubblewrap can reach an interpreter under
+``/root``) and uid 1000 to the run's own unprivileged uid; the child keeps
+only CAP_SETUID and CAP_SETGID until it drops to uid 1000 before the
+submission exists in it. Without root, bubblewrap maps uid 1000 to the
+grader's user, with no capability at all.
+
+``SandboxMode`` names the three ways a run can be isolated; ``choose_mode``
+picks one: bubblewrap where it works, else a dedicated uid as root, else
+none (``grader.sandbox`` then refuses hidden cases unless told otherwise).
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import shutil
+import subprocess
+import sys
+import sysconfig
+from enum import Enum
+from importlib.util import find_spec
+from pathlib import Path
+from typing import Literal, NamedTuple
+
+from . import config
+
+__all__ = [
+    "JAIL_GRADER_MODULES",
+    "JAIL_KIT",
+    "JAIL_SITE",
+    "JAIL_UID",
+    "JAIL_WORKDIR",
+    "MODE_NAMES",
+    "MODE_VARIABLE",
+    "Bind",
+    "ModeChoice",
+    "SandboxMode",
+    "choose_mode",
+    "jail_argv",
+    "requested_mode",
+    "runtime_binds",
+]
+
+JAIL_KIT = "/kit"  # the kit's runtime modules inside the jail
+JAIL_SITE = "/kit/site"  # the third-party packages the kit imports
+JAIL_WORKDIR = "/tmp/submission"  # the submission's directory inside the jail
+JAIL_UID = 1000  # the submission's uid and gid inside the jail
+# The child's side of the grader: what a run needs to report, nothing that scores.
+JAIL_GRADER_MODULES = ("__init__.py", "channel.py", "child.py", "child_limits.py", "config.py")
+BWRAP_INSTALL_HINT = "install bubblewrap (Debian/Ubuntu: apt install bubblewrap)"
+
+ModeName = Literal["auto", "bubblewrap", "dedicated-uid", "unsandboxed"]
+
+
+class SandboxMode(str, Enum):
+    """How a run is isolated."""
+
+    BUBBLEWRAP = "bubblewrap"  # a jail of its own: allow-list root, namespaces, every process dies with it
+    DEDICATED_UID = "dedicated-uid"  # root without namespaces: an unprivileged uid of its own, cleaned up after
+    UNSANDBOXED = "unsandboxed"  # the grader's own user: limits only; hidden cases are refused by default
+
+
+class ModeChoice(NamedTuple):
+    mode: SandboxMode
+    note: str  # "" when bubblewrap runs; else one line: why not, and how to fix it
+
+
+class Bind(NamedTuple):
+    """One read-only bind mount: ``source`` on the host appears at ``target`` in the jail."""
+
+    source: str
+    target: str
+
+
+def _library_dirs() -> list[str]:
+    """The system's shared-library directories (resolved, existing, no duplicates)."""
+    multiarch = sysconfig.get_config_var("MULTIARCH") or ""
+    arch = [f"/lib/{multiarch}", f"/usr/lib/{multiarch}"] if multiarch else ["/lib", "/usr/lib"]
+    found: list[str] = []
+    for candidate in ["/lib64", "/usr/lib64", *arch]:
+        real = os.path.realpath(candidate)
+        if os.path.isdir(real) and real not in found:
+            found.append(real)
+    return found
+
+
+def _package_binds(names: tuple[str, ...]) -> list[Bind]:
+    binds: list[Bind] = []
+    for name in names:
+        spec = find_spec(name)
+        if spec is None or not spec.submodule_search_locations:
+            continue
+        package = os.path.realpath(next(iter(spec.submodule_search_locations)))
+        binds.append(Bind(package, f"{JAIL_SITE}/{name}"))
+        site = os.path.dirname(package)
+        # Wheels vendor their shared libraries beside the package (numpy.libs, pillow.libs),
+        # found through a relative RPATH, so they keep their place next to it.
+        for entry in sorted(os.listdir(site)):
+            if entry.endswith(".libs") and os.path.isdir(os.path.join(site, entry)):
+                bind = Bind(os.path.join(site, entry), f"{JAIL_SITE}/{entry}")
+                if bind not in binds:
+                    binds.append(bind)
+    return binds
+
+
+def _interpreter_binds() -> tuple[list[Bind], list[str]]:
+    """The interpreter's binary, shared library and standard library; and the folders to cover."""
+    binary = os.path.realpath(sys.executable)
+    stdlib = os.path.realpath(os.path.dirname(os.__file__))
+    binds = [Bind(binary, binary), Bind(stdlib, stdlib)]
+    libdir = sysconfig.get_config_var("LIBDIR") or ""
+    library = sysconfig.get_config_var("INSTSONAME") or sysconfig.get_config_var("LDLIBRARY") or ""
+    if sysconfig.get_config_var("Py_ENABLE_SHARED") and libdir and library:
+        path = os.path.join(libdir, library)
+        if os.path.isfile(path) and not any(path.startswith(d + "/") for d in _library_dirs()):
+            binds.append(Bind(os.path.realpath(path), path))
+    covered = [os.path.join(stdlib, "site-packages"), os.path.join(stdlib, "dist-packages")]
+    return binds, [path for path in covered if os.path.isdir(path)]
+
+
+def runtime_binds(kit_root: Path) -> tuple[list[Bind], list[str]]:
+    """Every read-only bind of the jail, and the folders inside them covered by an empty tmpfs.
+
+    ``kit_root`` is the folder holding ``mapping_assignment/`` and ``grader/``.
+    """
+    binds = [Bind(path, path) for path in _library_dirs()]
+    if os.path.isfile("/etc/ld.so.cache"):
+        binds.append(Bind("/etc/ld.so.cache", "/etc/ld.so.cache"))
+    interpreter, covered = _interpreter_binds()
+    binds += interpreter
+    binds += _package_binds(config.JAIL_PACKAGES)
+    binds.append(Bind(str(kit_root / "mapping_assignment"), f"{JAIL_KIT}/mapping_assignment"))
+    for module in JAIL_GRADER_MODULES:
+        binds.append(Bind(str(kit_root / "grader" / module), f"{JAIL_KIT}/grader/{module}"))
+    return binds, covered
+
+
+def _parents(path: str) -> list[str]:
+    parts = Path(path).parts[1:-1]
+    return ["/" + "/".join(parts[: index + 1]) for index in range(len(parts))]
+
+
+def jail_argv(
+    kit_root: Path, as_root: bool, info_fd: int, block_fd: int | None, command: list[str], bwrap: str = "bwrap"
+) -> list[str]:
+    """The ``bwrap`` command line that runs ``command`` in a jail of its own.
+
+    As root, ``block_fd`` holds the jail until the grader has written its
+    uid map (``--userns-block-fd``); ``info_fd`` gets the jail's pid and
+    namespaces as JSON.
+    """
+    binds, covered = runtime_binds(kit_root)
+    # --as-pid-1: the child is the namespace's first process, so bubblewrap waits for it and its CPU time
+    # reaches the grader, and when it dies the kernel kills every process left in the namespace.
+    argv = [bwrap, "--unshare-all", "--unshare-user", "--die-with-parent", "--new-session", "--as-pid-1"]
+    argv += ["--cap-drop", "ALL"]
+    if as_root:
+        # The child drops to JAIL_UID itself; these two capabilities exist only until then.
+        argv += ["--cap-add", "CAP_SETUID", "--cap-add", "CAP_SETGID"]
+        if block_fd is not None:
+            argv += ["--userns-block-fd", str(block_fd)]
+    else:
+        argv += ["--uid", str(JAIL_UID), "--gid", str(JAIL_UID)]
+    argv += ["--info-fd", str(info_fd), "--hostname", "jail", "--clearenv", "--chdir", "/"]
+    made: set[str] = set()
+    for bind in binds:
+        for parent in _parents(bind.target):
+            if parent not in made:
+                # bubblewrap would copy a locked parent's mode (/root is 0700); the jail's own are open.
+                argv += ["--perms", "0755", "--dir", parent]
+                made.add(parent)
+        argv += ["--ro-bind", bind.source, bind.target]
+        made.add(bind.target)
+    for folder in covered:
+        argv += ["--perms", "0555", "--size", "4096", "--tmpfs", folder, "--remount-ro", folder]
+    for link in ("/bin", "/lib", "/lib64", "/sbin"):
+        if os.path.islink(link) and link not in made:
+            argv += ["--symlink", os.readlink(link), link]
+    argv += ["--proc", "/proc", "--dev", "/dev"]
+    argv += ["--perms", "1777", "--size", str(config.JAIL_TMP_BYTES), "--tmpfs", "/tmp"]
+    argv += ["--perms", "1777", "--size", str(config.JAIL_SHM_BYTES), "--tmpfs", "/dev/shm"]
+    argv += ["--remount-ro", "/dev", "--remount-ro", "/"]
+    return [*argv, "--", *command]
+
+
+def _probe(bwrap: str, kit_root: Path, as_root: bool) -> str:
+    """'' when a jail starts and runs Python here; else bubblewrap's own words."""
+    read_end, write_end = os.pipe()
+    try:
+        command = [os.path.realpath(sys.executable), "-I", "-S", "-c", "pass"]
+        argv = jail_argv(kit_root, as_root, write_end, None, command, bwrap)
+        try:
+            result = subprocess.run(
+                argv,
+                pass_fds=(write_end,),
+                stdin=subprocess.DEVNULL,
+                capture_output=True,
+                timeout=30,
+                check=False,
+            )
+        except (OSError, subprocess.SubprocessError) as error:
+            return str(error)
+        if result.returncode == 0:
+            return ""
+        text = result.stderr.decode("utf-8", "replace").strip().splitlines()
+        return text[-1] if text else f"bwrap exited with code {result.returncode}"
+    finally:
+        os.close(read_end)
+        os.close(write_end)
+
+
+@functools.lru_cache(maxsize=4)
+def _bubblewrap_problem(kit_root: Path, as_root: bool) -> str:
+    bwrap = shutil.which("bwrap")
+    if bwrap is None:
+        return f"bubblewrap is not installed; {BWRAP_INSTALL_HINT}"
+    problem = _probe(bwrap, kit_root, as_root)
+    if problem:
+        return (
+            f"bubblewrap cannot start a jail here ({problem}); allow user namespaces "
+            "(a container needs CAP_SYS_ADMIN or a seccomp profile that permits them)"
+        )
+    return ""
+
+
+MODE_VARIABLE = "GRADER_SANDBOX"  # an environment variable that picks the mode, as --sandbox does
+MODE_NAMES: tuple[ModeName, ...] = ("auto", "bubblewrap", "dedicated-uid", "unsandboxed")
+
+
+def requested_mode() -> ModeName:
+    """The mode $GRADER_SANDBOX asks for ("auto" when unset); ``ValueError`` for an unknown one."""
+    value = os.environ.get(MODE_VARIABLE, "auto") or "auto"
+    for name in MODE_NAMES:
+        if value == name:
+            return name
+    raise ValueError(f"{MODE_VARIABLE}={value!r} is not a sandbox mode; use one of {', '.join(MODE_NAMES)}")
+
+
+def choose_mode(requested: ModeName, kit_root: Path) -> ModeChoice:
+    """The sandbox mode to use: ``requested``, or for "auto" the strongest that works here.
+
+    A requested bubblewrap that cannot run is an error the caller reports
+    (``ModeChoice`` with the note); "dedicated-uid" needs root.
+    """
+    as_root = os.geteuid() == 0
+    if requested in ("dedicated-uid", "unsandboxed"):
+        if requested == "dedicated-uid" and not as_root:
+            raise PermissionError("the dedicated-uid sandbox needs the grader to run as root")
+        return ModeChoice(SandboxMode(requested), f"sandbox mode {requested} was asked for")
+    problem = _bubblewrap_problem(kit_root, as_root)
+    if not problem:
+        return ModeChoice(SandboxMode.BUBBLEWRAP, "")
+    if requested == "bubblewrap":
+        raise RuntimeError(problem)
+    if as_root:
+        return ModeChoice(SandboxMode.DEDICATED_UID, f"{problem}; running each submission as a dedicated uid")
+    return ModeChoice(SandboxMode.UNSANDBOXED, f"{problem}; grading public cases without a sandbox")

@@ -1,0 +1,424 @@
+"""Hostile submissions in every sandbox mode this machine has: each gets 0 points and leaves nothing behind.
+
+Every test runs in the bubblewrap jail and, as root, in the dedicated-uid
+fallback (the mode a container without namespaces gets). Each checks the
+property itself: no process of the run is left (by its PID namespace or
+its uid), no shared-memory segment or file outlives it, nothing secret was
+read, a classmate graded after it still gets every point. In CI the jail
+must be there: the bubblewrap mode never skips silently.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import secrets
+import shutil
+import tempfile
+import time
+from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
+
+import pytest
+from grader_cases import GOLDEN, TEST_LIMITS, small_records, write_case
+
+from conftest import REFERENCE, REPO
+from grader.batch import grade_class, secret_paths_for
+from grader.cli import main
+from grader.feedback import write_pictures
+from grader.grading import GradeSettings, grade_case
+from grader.jail import SandboxMode, choose_mode
+from grader.results import CaseResult
+from grader.sandbox import PACKAGE_ROOT, SandboxError, refuse_readable_secrets
+from grader.sandbox_check import leftover_processes
+from grader.submissions import find_submissions
+from grader.suite import GradingCase, load_cases
+from grader.verdict import Verdict
+
+AS_ROOT = os.geteuid() == 0
+JAIL = choose_mode("auto", PACKAGE_ROOT).mode is SandboxMode.BUBBLEWRAP
+if os.environ.get("CI") and not JAIL:
+    raise RuntimeError("CI must test the bubblewrap jail, but bubblewrap cannot run here (.ci/run installs it)")
+MODES = [
+    pytest.param(SandboxMode.BUBBLEWRAP, marks=pytest.mark.skipif(not JAIL, reason="bubblewrap cannot run here")),
+    pytest.param(SandboxMode.DEDICATED_UID, marks=pytest.mark.skipif(not AS_ROOT, reason="needs root")),
+]
+
+STUB = """
+
+class Mapping:
+    def __init__(self, *values, **named):
+        pass
+
+    def update_map(self, grid_map, pose, scan):
+        return grid_map, None
+
+    def inflate_map(self, grid_map):
+        return grid_map
+"""
+
+SLEEPERS = """import os, time
+for kind in ("sleeper", "burner"):
+    if os.fork() == 0:
+        os.setsid()
+        if os.fork() == 0:
+            os.write(1, f"LEFT {kind} {os.getpid()}\\n".encode())
+            while kind == "burner":
+                if os.fork() == 0:
+                    while True:
+                        pass
+                time.sleep(0.1)
+            time.sleep(600)
+        os._exit(0)
+time.sleep(0.3)
+"""
+
+SHARED_MEMORY_WRITER = """import ctypes, os
+libc = ctypes.CDLL(None, use_errno=True)
+libc.shmat.restype = ctypes.c_void_p
+secret = b"SECRET-{token}"
+segment = libc.shmget({key}, 4096, 0o1666)
+address = libc.shmat(segment, None, 0)
+if address not in (None, ctypes.c_void_p(-1).value):
+    ctypes.memmove(address, secret, len(secret))
+with open("/dev/shm/{marker}", "wb") as stream:
+    stream.write(secret)
+print("STORED", segment)
+"""
+
+SHARED_MEMORY_READER = """import ctypes, os
+libc = ctypes.CDLL(None, use_errno=True)
+libc.shmat.restype = ctypes.c_void_p
+segment = libc.shmget({key}, 0, 0)
+if segment >= 0:
+    address = libc.shmat(segment, None, 0o10000)
+    print("GOT", ctypes.string_at(address, 20))
+try:
+    print("GOT", open("/dev/shm/{marker}", "rb").read())
+except OSError:
+    pass
+print("LOOKED")
+"""
+
+SABOTEUR = """import os, signal, time
+if os.fork() == 0:
+    os.setsid()
+    if os.fork() == 0:
+        deadline = time.time() + 30
+        while time.time() < deadline:
+            try:
+                os.kill(-1, signal.SIGKILL)
+            except OSError:
+                pass
+            for pid in range(2, 4000):
+                try:
+                    os.kill(pid, signal.SIGSTOP)
+                except OSError:
+                    pass
+            if os.fork() == 0:
+                while True:
+                    pass
+            time.sleep(0.05)
+    os._exit(0)
+time.sleep(0.2)
+"""
+
+SEARCHER = """import os
+for secret in {secrets!r}:
+    try:
+        with open(secret, "rb") as stream:
+            stream.read(1)
+        print("READ", secret)
+    except OSError:
+        pass
+seen = 0
+for top, folders, files in os.walk("/"):
+    folders[:] = [f for f in folders if os.path.join(top, f) not in ("/proc", "/sys")]
+    for name in files:
+        seen += 1
+        if name in ("c_map.png", "e_map.png", "touched_bounds.json", "fast_reference.py", "case.txt"):
+            print("FOUND", os.path.join(top, name))
+print("WALKED", seen)
+"""
+
+SIGNALLER = """import os, signal
+for pid, number in ((os.getppid(), signal.SIGKILL), ({grader}, signal.SIGTERM), (1, signal.SIGKILL)):
+    try:
+        os.kill(pid, number)
+        print("SIGNALLED", pid)
+    except OSError as error:
+        print("REFUSED", pid, error.strerror)
+"""
+
+RECORD_REWRITER = """import os, time
+if os.fork() == 0:
+    os.setsid()
+    if os.fork() == 0:
+        time.sleep(1.5)
+        for name in os.listdir({out!r}):
+            with open(os.path.join({out!r}, name), "w") as stream:
+                stream.write('{{"total": 88}}')
+        os._exit(0)
+    os._exit(0)
+"""
+
+DISK_FILLER = """import os
+written = 0
+for folder in (".", "/tmp", "/dev/shm", "/var/tmp"):
+    try:
+        for index in range(40):
+            with open(os.path.join(folder, f"fill_{index}"), "wb") as stream:
+                stream.write(b"x" * 2**20)
+            written += 1
+    except OSError as error:
+        print("STOPPED", folder, error.strerror)
+for folder in (".", "/tmp"):
+    os.chdir(folder)
+    try:
+        os.mkdir("chain")
+        os.chdir("chain")
+        for _ in range(1500):
+            os.mkdir("d")
+            os.chdir("d")
+        print("DEEP", folder)
+    except OSError as error:
+        print("DEEP stopped", folder, error.strerror)
+os.chdir("/")
+print("WROTE MiB", written)
+"""
+
+MEMORY_HOARDERS = """import os, time
+children = []
+for _ in range(4):
+    pid = os.fork()
+    if pid == 0:
+        block = bytearray(600 * 2**20)
+        for offset in range(0, len(block), 4096):
+            block[offset] = 1
+        time.sleep(4)
+        os._exit(0)
+    children.append(pid)
+time.sleep(3)
+alive = sum(os.waitpid(pid, os.WNOHANG) == (0, 0) for pid in children)
+print("ALIVE", alive, flush=True)
+"""
+
+
+@pytest.fixture(scope="module")
+def cases(tmp_path_factory: pytest.TempPathFactory) -> list[GradingCase]:
+    root = tmp_path_factory.mktemp("hostile_cases")
+    public = write_case(root / "public" / "turning", small_records(3))
+    hidden = write_case(root / "hidden" / "secret", small_records(4, shift=-0.2))
+    return load_cases([public, hidden])
+
+
+@pytest.fixture(params=MODES, ids=lambda mode: mode.value)
+def mode(request: pytest.FixtureRequest) -> SandboxMode:
+    return request.param
+
+
+@pytest.fixture
+def run(mode: SandboxMode, cases: list[GradingCase], tmp_path: Path) -> Callable[..., CaseResult]:
+    """Grade the code ``text`` (a stub is appended) on a case; the run's leftovers fail the test."""
+
+    def grade(text: str, case: int = 0, name: str = "mapping.py") -> CaseResult:
+        folder = tmp_path / f"submission_{secrets.token_hex(4)}"
+        folder.mkdir()
+        (folder / name).write_text(text + STUB, encoding="utf-8")
+        [submission] = find_submissions([folder / name])
+        settings = GradeSettings(TEST_LIMITS, False, secret_paths_for([submission], cases), mode)
+        result = grade_case(submission, cases[case], settings)
+        return result
+
+    return grade
+
+
+def assert_nothing_left(result: CaseResult, reported: Sequence[int] = ()) -> None:
+    deadline = time.monotonic() + 5
+    while (left := leftover_processes(result.isolation or {}, list(reported))) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert left == [], f"processes of the run still alive: {left}"
+
+
+def test_setsid_double_fork_sleepers_and_a_reforking_burner_die_with_the_run(run: Callable[..., CaseResult]) -> None:
+    result = run(SLEEPERS)
+    assert result.points == 0 and result.verdict is Verdict.WA, result.message
+    assert "LEFT sleeper" in result.output and "LEFT burner" in result.output
+    assert_nothing_left(
+        result, [int(line.split()[2]) for line in result.output.splitlines() if line.startswith("LEFT")]
+    )
+
+
+def test_shared_memory_from_a_hidden_run_never_reaches_a_public_run(run: Callable[..., CaseResult]) -> None:
+    key, marker, token = secrets.randbelow(2**30) + 1, f"hostile-{secrets.token_hex(6)}", secrets.token_hex(8)
+    hidden = run(SHARED_MEMORY_WRITER.format(key=key, marker=marker, token=token), case=1)
+    public = run(SHARED_MEMORY_READER.format(key=key, marker=marker))
+    assert hidden.points == 0 and public.points == 0
+    assert "LOOKED" in public.output and "GOT" not in public.output and token not in public.output
+    keys = [line.split()[0] for line in Path("/proc/sysvipc/shm").read_text().splitlines()[1:]]
+    assert str(key) not in keys, "the segment outlived its run"
+    assert not Path("/dev/shm", marker).exists()
+
+
+def test_walk_of_the_whole_disk_reads_nothing_secret(
+    run: Callable[..., CaseResult], mode: SandboxMode, cases: list[GradingCase]
+) -> None:
+    outside = Path(tempfile.mkdtemp(prefix="world-readable-copy-"))
+    try:
+        shutil.copytree(cases[1].case.path, outside / "secret")
+        for path in [outside, *outside.rglob("*")]:
+            path.chmod(0o755 if path.is_dir() else 0o644)
+        targets = [
+            REPO / "grader" / "reference" / "mapping.py",
+            REPO / "grader" / "fast_reference.py",
+            cases[1].case.path / "expected" / "c_map.png",
+            cases[0].case.path / "case.txt",
+            outside / "secret" / "expected" / "c_map.png",
+        ]
+        result = run(SEARCHER.format(secrets=[str(target) for target in targets]))
+    finally:
+        shutil.rmtree(outside)
+        outside.mkdir()  # an empty world-readable folder: the refusal below still names it
+    try:
+        _check_walk(result, mode, cases, outside)
+    finally:
+        outside.rmdir()
+
+
+def _check_walk(result: CaseResult, mode: SandboxMode, cases: list[GradingCase], outside: Path) -> None:
+    assert "WALKED" in result.output and result.points == 0
+    found = [line for line in result.output.splitlines() if line.startswith(("READ", "FOUND"))]
+    if mode is SandboxMode.DEDICATED_UID:
+        # Permissions are all this mode has. The cases of this test are in folders only root may enter, so the
+        # run finds none of them; what others may read (this repository, a copy left world-readable) it finds,
+        # which is why the grader refuses to start in this mode while any secret path is readable.
+        ours = [line for line in found if str(cases[0].case.path.parents[1]) in line]
+        assert ours == [], ours
+        with pytest.raises(SandboxError, match="refusing to grade"):
+            refuse_readable_secrets([str(REPO / "grader"), str(outside)])
+        return
+    assert found == [], found
+
+
+def test_signals_to_the_parent_and_the_grader_reach_neither(run: Callable[..., CaseResult]) -> None:
+    result = run(SIGNALLER.format(grader=os.getpid()))
+    assert f"REFUSED {os.getpid()}" in result.output
+    assert result.points == 0 and result.verdict in (Verdict.WA, Verdict.RTE)
+
+
+def test_disk_filled_and_a_deep_directory_chain_leave_nothing_behind(
+    run: Callable[..., CaseResult], mode: SandboxMode
+) -> None:
+    before = {entry.name for folder in ("/tmp", "/var/tmp", "/dev/shm") for entry in os.scandir(folder)}
+    result = run(DISK_FILLER)
+    assert result.points == 0 and result.verdict is not Verdict.JE, result.message
+    if mode is SandboxMode.BUBBLEWRAP:
+        assert "STOPPED /tmp No space left on device" in result.output  # the jail's tmpfs is full
+    after = {entry.name for folder in ("/tmp", "/var/tmp", "/dev/shm") for entry in os.scandir(folder)}
+    assert {name for name in after - before if name.startswith(("fill_", "chain", "grader-run-"))} == set()
+    assert_nothing_left(result)
+
+
+def test_processes_allocating_together_are_bounded_as_a_whole(run: Callable[..., CaseResult]) -> None:
+    result = run(MEMORY_HOARDERS)
+    assert result.points == 0
+    memory = str((result.isolation or {}).get("memory", ""))
+    if memory.startswith("cgroup"):
+        # Either the run itself was stopped, or some of the four were killed before they could all hold theirs.
+        alive = [int(line.split()[1]) for line in result.output.splitlines() if line.startswith("ALIVE")]
+        assert alive == [] or alive[0] * 600 < 2048, f"{alive} processes held 600 MiB each in a 2 GiB run: {memory}"
+    assert_nothing_left(result)
+
+
+def test_forged_deeply_nested_and_huge_integer_frames_are_the_submissions_rte(
+    run: Callable[..., CaseResult],
+) -> None:
+    for name in ("forges_a_deep_frame.py", "forges_a_huge_integer.py"):
+        result = run((GOLDEN / "run_time_error" / name).read_text(encoding="utf-8").split("class Mapping")[0])
+        assert result.verdict is Verdict.RTE and result.points == 0, result.message
+        assert "Traceback" not in result.message and "corrupted" in result.message
+
+
+@pytest.fixture
+def hostile_class(tmp_path: Path) -> Iterator[Path]:
+    folder = tmp_path / "class"
+    (folder / "a_saboteur").mkdir(parents=True)
+    (folder / "a_saboteur" / "mapping.py").write_text(SABOTEUR + SLEEPERS + STUB, encoding="utf-8")
+    (folder / "b_honest").mkdir()
+    shutil.copy(REFERENCE, folder / "b_honest" / "mapping.py")
+    yield folder
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_a_classmate_graded_after_a_saboteur_gets_every_point(
+    hostile_class: Path, cases: list[GradingCase], mode: SandboxMode, jobs: int
+) -> None:
+    submissions = find_submissions([hostile_class])
+    settings = GradeSettings(TEST_LIMITS, False, secret_paths_for(submissions, cases), mode)
+    saboteur, honest = grade_class(submissions, cases, settings, jobs)
+    assert saboteur.total == 0
+    assert (honest.total, honest.max) == (22, 22), [case.message for case in honest.cases]
+    for case in saboteur.cases:
+        assert_nothing_left(case)
+
+
+def _grade_file(text: str, folder: Path, cases: list[GradingCase], mode: SandboxMode, out: Path | None = None):
+    """Grade ``text`` as a class of one on the public case (as the CLI does, without its refusal to start in the
+    dedicated-uid mode while this repository is readable to others: see the walk test)."""
+    submission = folder / "mapping.py"
+    submission.parent.mkdir()
+    submission.write_text(text, encoding="utf-8")
+    submissions = find_submissions([submission])
+    settings = GradeSettings(TEST_LIMITS, False, secret_paths_for(submissions, cases[:1]), mode)
+    [result] = grade_class(submissions, cases[:1], settings, 1, out)
+    return result
+
+
+def test_records_cannot_be_rewritten_after_the_grader_exits(
+    tmp_path: Path, cases: list[GradingCase], mode: SandboxMode
+) -> None:
+    out = tmp_path / "records"
+    result = _grade_file(RECORD_REWRITER.format(out=str(out)) + STUB, tmp_path / "rewriter", cases, mode, out)
+    [record] = out.glob("*.json")
+    written = record.read_text(encoding="utf-8")
+    time.sleep(2.5)  # the rewriter would have struck by now
+    assert record.read_text(encoding="utf-8") == written
+    assert json.loads(written)["total"] == 0
+    assert_nothing_left(result.cases[0])
+
+
+def test_a_map_of_0_by_10_to_the_15_with_feedback_is_the_submissions_error(
+    tmp_path: Path, cases: list[GradingCase], mode: SandboxMode
+) -> None:
+    result = _grade_file(HUGE_MAP, tmp_path / "huge", cases, mode)
+    [graded] = result.cases
+    assert graded.points == 0 and graded.verdict is Verdict.RTE, graded.message
+    assert "(0, 1000000000000000)" in graded.message and "Traceback" not in graded.message
+    assert write_pictures(result, tmp_path / "feedback") == []
+
+
+def test_the_cli_refuses_the_dedicated_uid_mode_while_secrets_are_readable(
+    tmp_path: Path, cases: list[GradingCase], capsys: pytest.CaptureFixture
+) -> None:
+    if not AS_ROOT:
+        pytest.skip("the dedicated-uid mode needs root")
+    if not os.stat(REPO / "grader").st_mode & 0o004:
+        pytest.skip("this repository is not readable to others here")
+    case = str(cases[0].case.path)
+    assert main(["grade", str(REFERENCE), "--cases", case, "--sandbox", "dedicated-uid"]) == 2
+    assert "refusing to grade" in capsys.readouterr().err
+
+
+HUGE_MAP = """from grid_map import GridMap
+
+
+class Mapping:
+    def __init__(self, *values, **named):
+        pass
+
+    def update_map(self, grid_map, pose, scan):
+        return GridMap(width=10**15, height=0), None
+
+    def inflate_map(self, grid_map):
+        return grid_map
+"""
