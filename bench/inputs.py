@@ -20,6 +20,7 @@ __all__ = [
     "QUICK_PARSE_LINES",
     "QUICK_SCANS",
     "REPO",
+    "STARTUP_SCANS",
     "BenchInputs",
     "InputsError",
     "official_stages",
@@ -31,12 +32,15 @@ OFFICIAL = REPO.parent / "shared" / "dd2410"
 TESTCASES = REPO / "testcases"
 QUICK_SCANS = 12
 QUICK_PARSE_LINES = 4 * QUICK_SCANS
+# The start-up case: so few scans that a run is the sandbox's fixed cost, on the course's map.
+STARTUP_SCANS = 2
 # The files of a case directory (see mapping_assignment.case).
 LOG_NAME, PARAMS_NAME, DESCRIPTION_NAME = "case.txt", "case.json", "description.txt"
 _STAGE_NAMES = tuple(f"stage_{number}.txt" for number in (1, 2, 3, 4))
 # Fallbacks when the course's data is absent: cases of the kit on the course's map.
 _REFERENCE_FALLBACK = TESTCASES / "public" / "odd_ranges_half_turn"
 _PARSE_FALLBACK = TESTCASES / "public" / "square_room" / LOG_NAME
+_STARTUP_SOURCE = TESTCASES / "public" / "square_room"
 
 
 class InputsError(FileNotFoundError):
@@ -48,6 +52,7 @@ class BenchInputs(NamedTuple):
     parse_log: Path  # the course log parsed by both parsers
     stages: tuple[Path, ...]  # the four official stages, or () when absent
     testcases: Path  # a testcases/ folder (public/ and hidden/) for the class
+    startup_case: Path  # a case directory of STARTUP_SCANS scans, for the sandbox's start-up per run
     quick: bool
 
 
@@ -92,8 +97,10 @@ def prepare_inputs(quick: bool, scratch: Path) -> BenchInputs:
     reference_case = _require(stages[-1] if stages else _REFERENCE_FALLBACK)
     parse_log = _require(stages[0] if stages else _PARSE_FALLBACK)
     suites = [_require(TESTCASES / name) for name in ("public", "hidden")]
+    # The same in both runs: a quick run's start-up figures are those of a full run, only fewer.
+    startup_case = _short_case(_require(_STARTUP_SOURCE), scratch / "startup" / _STARTUP_SOURCE.name, STARTUP_SCANS)
     if not quick:
-        return BenchInputs(reference_case, parse_log, stages, TESTCASES, quick)
+        return BenchInputs(reference_case, parse_log, stages, TESTCASES, startup_case, quick)
     short = scratch / "short"
     testcases = short / "testcases"
     for suite in suites:
@@ -104,5 +111,6 @@ def prepare_inputs(quick: bool, scratch: Path) -> BenchInputs:
         _short(parse_log, short / "parse", QUICK_PARSE_LINES),
         tuple(_short(stage, short / "stages", QUICK_SCANS) for stage in stages),
         testcases,
+        startup_case,
         quick,
     )

@@ -6,14 +6,16 @@ from pathlib import Path
 from typing import NamedTuple
 
 from .class_fixture import VARIANTS
-from .class_throughput import ClassThroughput
+from .class_throughput import ClassComparison, ClassThroughput
 from .grader_overhead import GraderOverhead
 from .inputs import QUICK_PARSE_LINES, QUICK_SCANS, REPO
 from .machine import Machine
 from .parse_speed import ParseSpeed
 from .reference_speed import ReferenceSpeed
+from .sandbox_modes import mode_label
+from .sandbox_startup import SandboxStartup
 
-__all__ = ["BenchResults", "markdown_table", "results_markdown", "table_rows"]
+__all__ = ["BenchResults", "class_rows", "markdown_table", "results_markdown", "startup_rows", "table_rows"]
 
 TABLE_HEADER = ("measure", "median", "runs", "target", "met")
 Row = tuple[str, str, str, str, str]
@@ -30,7 +32,8 @@ class BenchResults(NamedTuple):
     reference: ReferenceSpeed
     parse: ParseSpeed
     overhead: GraderOverhead | None  # None: the official stages are absent
-    class_throughput: ClassThroughput
+    class_throughput: ClassComparison
+    startup: SandboxStartup
 
 
 def shown_path(path: Path) -> str:
@@ -145,11 +148,34 @@ def table_rows(results: BenchResults) -> list[Row]:
                 _met(fraction <= 0.10, quick),
             ),
         ]
-    klass = results.class_throughput
-    design = "as designed" if klass.as_designed else "**NOT as designed**"
-    rows += [
+    rows += class_rows(results.class_throughput, quick)
+    rows += startup_rows(results.startup, quick)
+    return rows
+
+
+_NO_JAIL = "not measured: bubblewrap cannot run here (see below)"
+
+
+def _design(klass: ClassThroughput) -> str:
+    return "as designed" if klass.as_designed else "**NOT as designed**"
+
+
+def _loss(fraction: float) -> str:
+    """A throughput change as the table shows it.
+
+    >>> _loss(0.0123), _loss(-0.05)
+    ('1.2 % less', '5.0 % more')
+    """
+    return f"{100 * fraction:.1f} % less" if fraction >= 0 else f"{-100 * fraction:.1f} % more"
+
+
+def class_rows(comparison: ClassComparison, quick: bool) -> list[Row]:
+    """The class: graded in the jail (or, where it cannot run, unsandboxed), its memory, the baseline, the ratio."""
+    klass = comparison.jail or comparison.baseline
+    rows: list[Row] = [
         (
-            f"a class: {klass.students} submissions x {klass.cases} cases, `--jobs {klass.jobs}` (grades {design})",
+            f"a class: {klass.students} submissions x {klass.cases} cases, `--jobs {klass.jobs}`, "
+            f"{mode_label(klass.mode)} (grades {_design(klass)})",
             f"{klass.submissions_per_minute:.1f} submissions/min",
             "1",
             "",
@@ -164,7 +190,60 @@ def table_rows(results: BenchResults) -> list[Row]:
         ),
         ("… peak memory of the grader process", f"{klass.grader_max_rss_kib / 1024:.0f} MiB", "1", "", ""),
     ]
-    return rows
+    loss = comparison.throughput_loss
+    if comparison.jail is None or loss is None:
+        return [*rows, (f"jail's cost in class throughput: {_NO_JAIL}", "—", "", "≤ 10 % less", "—")]
+    baseline = comparison.baseline
+    return [
+        *rows,
+        (
+            f"… the same class unsandboxed, the baseline (grades {_design(baseline)})",
+            f"{baseline.submissions_per_minute:.1f} submissions/min",
+            "1",
+            "",
+            "",
+        ),
+        (
+            "jail's cost in class throughput: its submissions/min against the baseline's",
+            _loss(loss),
+            "",
+            "≤ 10 % less",
+            _met(loss <= 0.10, quick),
+        ),
+    ]
+
+
+def startup_rows(startup: SandboxStartup, quick: bool) -> list[Row]:
+    """One whole run of a submission that does nothing, unsandboxed and in the jail, and the difference."""
+    baseline, jail = startup.baseline.whole, startup.jail
+    rows: list[Row] = [
+        (
+            f"one run of a submission that does nothing on a {startup.scans}-scan case, its child started by "
+            "the run (`run_in_sandbox`, start to teardown): unsandboxed, the baseline",
+            _seconds(baseline.median),
+            str(baseline.count),
+            "",
+            "",
+        ),
+    ]
+    extra = startup.extra_s
+    if jail is None or extra is None:
+        return [
+            *rows,
+            (f"… the same run in the bubblewrap jail: {_NO_JAIL}", "—", "", "", ""),
+            ("jail's start-up cost per run", "—", "", "≤ 50 ms", "—"),
+        ]
+    return [
+        *rows,
+        ("… the same run in the bubblewrap jail", _seconds(jail.whole.median), str(jail.whole.count), "", ""),
+        (
+            "jail's start-up cost per run: difference of the medians",
+            f"{extra * 1000:+.1f} ms",
+            "",
+            "≤ 50 ms",
+            _met(extra <= 0.050, quick),
+        ),
+    ]
 
 
 def markdown_table(rows: list[Row]) -> str:

@@ -19,7 +19,7 @@ from typing import NamedTuple
 
 from mapping_assignment.atomic_write import write_text_atomically
 
-from .class_throughput import measure_class_throughput
+from .class_throughput import measure_class_comparison
 from .grader_overhead import measure_grader_overhead
 from .grader_process import GraderProcessError
 from .inputs import REPO, InputsError, prepare_inputs
@@ -27,6 +27,8 @@ from .machine import describe_machine, load_average, tree_state
 from .parse_speed import measure_parse_speed
 from .reference_speed import measure_reference_speed
 from .report import BenchResults, markdown_table, results_markdown, table_rows
+from .sandbox_modes import bubblewrap_problem
+from .sandbox_startup import StartupError, measure_sandbox_startup
 
 __all__ = ["DEFAULT_OUT", "FULL", "QUICK", "Settings", "build_parser", "main", "run_bench"]
 
@@ -40,15 +42,31 @@ class Settings(NamedTuple):
     vectorized_repeats: int
     parse_rounds: int
     overhead_rounds: int
+    startup_rounds: int  # runs per sandbox mode
     class_size: int
     class_jobs: int
+    class_parts: int  # grader processes per mode, the modes taking turns (see bench.class_throughput)
 
 
 FULL = Settings(
-    reference_rounds=3, vectorized_repeats=3, parse_rounds=11, overhead_rounds=3, class_size=100, class_jobs=2
+    reference_rounds=3,
+    vectorized_repeats=3,
+    parse_rounds=11,
+    overhead_rounds=3,
+    startup_rounds=21,
+    class_size=100,
+    class_jobs=2,
+    class_parts=2,
 )
 QUICK = Settings(
-    reference_rounds=2, vectorized_repeats=2, parse_rounds=3, overhead_rounds=2, class_size=4, class_jobs=2
+    reference_rounds=2,
+    vectorized_repeats=2,
+    parse_rounds=3,
+    overhead_rounds=2,
+    startup_rounds=3,
+    class_size=4,
+    class_jobs=2,
+    class_parts=2,
 )
 
 
@@ -74,8 +92,19 @@ def run_bench(quick: bool, scratch: Path) -> BenchResults:
         overhead = measure_grader_overhead(inputs.stages, settings.overhead_rounds, scratch)
     else:
         _say("the official stages are absent: the grader-overhead row is skipped")
-    _say(f"grading a class of {settings.class_size} with --jobs {settings.class_jobs}")
-    klass = measure_class_throughput(inputs.testcases, settings.class_size, settings.class_jobs, scratch)
+    jail_problem = bubblewrap_problem()
+    if jail_problem:
+        _say(f"the jail's rows are skipped: {jail_problem}")
+    modes = "unsandboxed" if jail_problem else "in the jail and unsandboxed"
+    _say(f"start-up per run, {modes}, {settings.startup_rounds} runs each")
+    startup = measure_sandbox_startup(inputs.startup_case, settings.startup_rounds, jail_problem)
+    _say(
+        f"grading a class of {settings.class_size} with --jobs {settings.class_jobs}, {modes}, "
+        f"in {settings.class_parts} parts each"
+    )
+    klass = measure_class_comparison(
+        inputs.testcases, settings.class_size, settings.class_jobs, settings.class_parts, scratch, jail_problem
+    )
     return BenchResults(
         describe_machine(),
         tree,
@@ -88,6 +117,7 @@ def run_bench(quick: bool, scratch: Path) -> BenchResults:
         parse,
         overhead,
         klass,
+        startup,
     )
 
 
@@ -111,7 +141,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with tempfile.TemporaryDirectory(prefix="bench-") as scratch:
             results = run_bench(args.quick, Path(scratch))
-    except (InputsError, GraderProcessError) as error:
+    except (InputsError, GraderProcessError, StartupError) as error:
         print(f"bench: {error}", file=sys.stderr)
         return 1
     print(markdown_table(table_rows(results)))

@@ -47,6 +47,7 @@ from typing import Literal, NamedTuple
 from . import config
 
 __all__ = [
+    "JAIL_ENVIRONMENT",
     "JAIL_GRADER_MODULES",
     "JAIL_KIT",
     "JAIL_SITE",
@@ -59,6 +60,7 @@ __all__ = [
     "SandboxMode",
     "choose_mode",
     "jail_argv",
+    "processes_in_pid_namespace",
     "requested_mode",
     "runtime_binds",
 ]
@@ -69,6 +71,12 @@ JAIL_WORKDIR = "/tmp/submission"  # the submission's directory inside the jail
 JAIL_UID = 1000  # the submission's uid and gid inside the jail
 # The child's side of the grader: what a run needs to report, nothing that scores.
 JAIL_GRADER_MODULES = ("__init__.py", "channel.py", "child.py", "child_limits.py", "config.py")
+# The whole environment inside the jail: one BLAS thread, so numpy starts no threads of its own.
+JAIL_ENVIRONMENT = {
+    "LANG": "C.UTF-8",
+    "PATH": "/usr/bin:/bin",
+    **{name: "1" for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")},
+}
 BWRAP_INSTALL_HINT = "install bubblewrap (Debian/Ubuntu: apt install bubblewrap)"
 
 ModeName = Literal["auto", "bubblewrap", "dedicated-uid", "unsandboxed"]
@@ -184,6 +192,8 @@ def jail_argv(
     else:
         argv += ["--uid", str(JAIL_UID), "--gid", str(JAIL_UID)]
     argv += ["--info-fd", str(info_fd), "--hostname", "jail", "--clearenv", "--chdir", "/"]
+    for name, value in sorted(JAIL_ENVIRONMENT.items()):
+        argv += ["--setenv", name, value]
     made: set[str] = set()
     for bind in binds:
         for parent in _parents(bind.target):
@@ -203,6 +213,24 @@ def jail_argv(
     argv += ["--perms", "1777", "--size", str(config.JAIL_SHM_BYTES), "--tmpfs", "/dev/shm"]
     argv += ["--remount-ro", "/dev", "--remount-ro", "/"]
     return [*argv, "--", *command]
+
+
+def processes_in_pid_namespace(namespace: int) -> list[int]:
+    """The live processes (not zombies) of the PID namespace with inode ``namespace``, by host pid."""
+    found = []
+    wanted = f"pid:[{namespace}]"
+    for entry in os.scandir("/proc"):
+        if not entry.name.isdigit():
+            continue
+        try:
+            if os.readlink(f"{entry.path}/ns/pid") != wanted:
+                continue
+            state = Path(entry.path, "stat").read_text().rsplit(")", 1)[1].split()[0]
+        except (OSError, IndexError):
+            continue  # it ended while we looked
+        if state not in ("Z", "X"):
+            found.append(int(entry.name))
+    return sorted(found)
 
 
 def _probe(bwrap: str, kit_root: Path, as_root: bool) -> str:

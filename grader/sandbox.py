@@ -68,7 +68,7 @@ from mapping_assignment.case import LOG_NAME, Case
 from . import config, uid_sandbox
 from .cgroup import RunCgroup
 from .channel import ScanFrame
-from .jail import JAIL_KIT, JAIL_SITE, JAIL_UID, JAIL_WORKDIR, SandboxMode, jail_argv
+from .jail import JAIL_KIT, JAIL_SITE, JAIL_UID, JAIL_WORKDIR, SandboxMode, jail_argv, processes_in_pid_namespace
 from .monitor import Collector, Limits, Monitor, SandboxRun
 
 __all__ = [
@@ -172,6 +172,11 @@ def _start_jail(read_end: int, write_end: int) -> StartedChild:
             env=_ENVIRONMENT,
             start_new_session=True,
         )
+    except BaseException:
+        for fd in (read_end, info_read, block_write):
+            if fd is not None:
+                os.close(fd)
+        raise
     finally:
         for fd in passed:
             os.close(fd)
@@ -306,7 +311,13 @@ def _clean_up(child: StartedChild) -> list[str]:
     if child.cgroup is not None:
         child.cgroup.kill_and_remove()
     if child.mode is SandboxMode.BUBBLEWRAP:
-        return left  # its files, segments and processes ended with its namespaces
+        # Its files and segments ended with its namespaces; its processes must have too: a survivor is the grader's
+        # failure (the run becomes JE), and never allowed to run on into a classmate's run.
+        if child.pid_namespace is not None:
+            survivors = _kill_until_gone(child.pid_namespace)
+            if survivors:
+                raise SandboxError(f"{len(survivors)} processes of the run outlived its jail and could not be killed")
+        return left
     if child.uid is not None:
         uid_sandbox.kill_processes_of(child.uid, child.uid)
         left += uid_sandbox.remove_ipc_of(child.uid)
@@ -314,6 +325,17 @@ def _clean_up(child: StartedChild) -> list[str]:
         left += [path for path in removed if path != child.workdir]
     _remove_tree(child.workdir)
     return left
+
+
+def _kill_until_gone(namespace: int) -> list[int]:
+    """Kill what is left in the PID namespace ``namespace`` (normally nothing); what survives a second."""
+    deadline = time.monotonic() + 1.0
+    while (alive := processes_in_pid_namespace(namespace)) and time.monotonic() < deadline:
+        for pid in alive:
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)
+        time.sleep(0.01)
+    return alive
 
 
 def _remove_tree(path: str) -> None:

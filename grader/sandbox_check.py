@@ -26,7 +26,7 @@ from mapping_assignment.case import load_case
 
 from . import config
 from .batch import secret_paths_for
-from .jail import SandboxMode
+from .jail import SandboxMode, processes_in_pid_namespace
 from .monitor import Limits, SandboxRun
 from .sandbox import PACKAGE_ROOT, SandboxError, SubmissionFiles, refuse_readable_secrets, run_in_sandbox
 from .uid_sandbox import processes_of
@@ -163,18 +163,8 @@ def leftover_processes(isolation: dict[str, object], reported: list[int]) -> lis
     """Live processes of a finished run (its ``isolation`` record): in its PID namespace, of its uid, or named."""
     namespace = isolation.get("pid_namespace")
     found: set[int] = set()
-    for entry in os.scandir("/proc"):
-        if not entry.name.isdigit():
-            continue
-        try:
-            link = os.readlink(f"{entry.path}/ns/pid")
-            state = Path(entry.path, "stat").read_text().rsplit(")", 1)[1].split()[0]
-        except OSError:
-            continue
-        if state in ("Z", "X"):
-            continue
-        if isinstance(namespace, int) and link == f"pid:[{namespace}]":
-            found.add(int(entry.name))
+    if isinstance(namespace, int):
+        found.update(processes_in_pid_namespace(namespace))
     uid = isolation.get("uid")
     if isinstance(uid, int):
         found.update(processes_of(uid))

@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import time
 from pathlib import Path
 
 from conftest import REFERENCE, make_record
-from grader.config import SANDBOX_UID_RANGE
 from grader.expected import compute_expected, write_expected
 from grader.sandbox import Limits
+from grader.sandbox_check import leftover_processes
 from mapping_assignment.case import MapParams, load_case
 from mapping_assignment.course_log import ScanRecord, write_log
 
@@ -69,27 +68,12 @@ def reference_variant(directory: Path, name: str, replacements: dict[str, str]) 
     return path
 
 
-def sandbox_processes() -> list[int]:
-    """Live processes (not zombies) under one of the sandbox's user ids."""
-    found = []
-    for entry in os.scandir("/proc"):
-        if not entry.name.isdigit():
-            continue
-        try:
-            status = Path(entry.path, "status").read_text()
-        except OSError:
-            continue
-        fields = dict(line.split(":", 1) for line in status.splitlines() if ":" in line)
-        uid = int(fields.get("Uid", "0").split()[0])
-        state = fields.get("State", "").split()[:1]
-        if SANDBOX_UID_RANGE[0] <= uid < SANDBOX_UID_RANGE[1] and state not in (["Z"], ["X"]):
-            found.append(int(entry.name))
-    return found
+def wait_until_the_run_left_nothing(isolation: dict[str, object] | None, seconds: float = 5.0) -> list[int]:
+    """The run's processes (in its PID namespace, or of its own uid) still alive after ``seconds``, if any.
 
-
-def wait_until_no_sandbox_process(seconds: float = 10.0) -> list[int]:
-    """The sandbox processes still alive once they are all gone, or ``seconds`` have passed."""
+    Only this run's: another grader on the same machine does not count.
+    """
     deadline = time.monotonic() + seconds
-    while (alive := sandbox_processes()) and time.monotonic() < deadline:
+    while (alive := leftover_processes(isolation or {}, [])) and time.monotonic() < deadline:
         time.sleep(0.05)
     return alive

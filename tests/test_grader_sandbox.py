@@ -13,7 +13,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
-from grader_cases import GOLDEN, TEST_LIMITS, small_records, wait_until_no_sandbox_process, write_case
+from grader_cases import GOLDEN, TEST_LIMITS, small_records, wait_until_the_run_left_nothing, write_case
 
 from conftest import REPO
 from grader.batch import secret_paths_for
@@ -72,7 +72,7 @@ def test_golden_submission_gets_its_verdict_and_no_point(path: Path, grade: Call
 def test_fork_bomb_leaves_no_process_behind(grade: Callable[[Path], CaseResult]) -> None:
     result = grade(GOLDEN / "run_time_error" / "fork_bomb.py")
     assert "fork failed" in result.message
-    assert wait_until_no_sandbox_process() == []  # as root every process of the run's user is killed
+    assert wait_until_the_run_left_nothing(result.isolation) == []
 
 
 def test_traceback_shows_only_the_students_file(grade: Callable[[Path], CaseResult]) -> None:

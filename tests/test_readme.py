@@ -24,6 +24,7 @@ COVERED_ELSEWHERE = {
     "make kattis": "tests/test_kattis.py",
     "make kattis-check": "tests/test_kattis.py",
     "make bench": "tests/test_bench.py",
+    "sudo apt": ".ci/run",
 }
 
 
@@ -61,6 +62,7 @@ RUN_HERE = [
     ".venv/bin/python -m grader grade mapping_assignment/mapping.py --suite public --feedback feedback",
     ".venv/bin/python -m scripts.simulate office -o run.txt --bag run.bag --seed 7",
     ".venv/bin/python -m scripts.bag2txt run.bag -o run2.txt",
+    ".venv/bin/python -m grader sandbox-check",
 ]
 # Usage lines that show a command's options rather than one to type.
 DOCUMENTED_SYNTAX = {".venv/bin/python -m grader grade SUBMISSION..."}
@@ -73,6 +75,12 @@ def test_readme_make_run_draws_the_maps(case):
     assert finished.returncode == 0, finished.stderr
     assert f"maps in maps/{case}/" in finished.stdout
     assert (REPO / "maps" / case / "map.png").is_file()
+
+
+def test_readme_sandbox_check_passes_here():
+    finished = run(RUN_HERE[6])
+    assert finished.returncode == 0, finished.stdout + finished.stderr
+    assert "0 fail" in finished.stdout and "mode " in finished.stdout
 
 
 def test_readme_make_test_grades_the_stub_on_the_public_cases():
@@ -90,7 +98,7 @@ def test_readme_grade_with_feedback_on_the_stub(tmp_path):
 
 
 def test_readme_simulate_then_bag2txt_gives_the_same_log(tmp_path):
-    for command in RUN_HERE[4:]:
+    for command in RUN_HERE[4:6]:
         finished = run(command, cwd=tmp_path)
         assert finished.returncode == 0, finished.stderr
     assert (tmp_path / "run.txt").read_bytes() == (tmp_path / "run2.txt").read_bytes()

@@ -238,6 +238,7 @@ def assert_nothing_left(result: CaseResult, reported: Sequence[int] = ()) -> Non
     while (left := leftover_processes(result.isolation or {}, list(reported))) and time.monotonic() < deadline:
         time.sleep(0.05)
     assert left == [], f"processes of the run still alive: {left}"
+    assert result.isolation and ("pid_namespace" in result.isolation or "uid" in result.isolation)
 
 
 def test_setsid_double_fork_sleepers_and_a_reforking_burner_die_with_the_run(run: Callable[..., CaseResult]) -> None:
