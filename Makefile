@@ -58,7 +58,7 @@ kattis: $(INSTALLED)
 kattis-check: kattis
 	$(PY) -m problemtools.verifyproblem -j 2 dist/kattis/mapping -p config data validators graders submissions
 
-# Benchmarks (6-10 minutes on 2 cores, longer under load): one table of medians, written to bench/results.md.
+# Benchmarks (10-12 minutes on 2 cores, longer under load): one table of medians, written to bench/results.md.
 bench: $(INSTALLED)
 	$(PY) -m bench.run --out bench/results.md
 

@@ -10,7 +10,11 @@ two implementations are compared, and writes one table of medians:
 * ``grader_overhead``: grading the readable reference on the four official
   stages, against the time spent inside its ``update_map``/``inflate_map``;
 * ``class_throughput``: a generated class of 100 fast submissions
-  (``class_fixture``, ``vectorized_submission.py``) graded with ``--jobs 2``.
+  (``class_fixture``, ``vectorized_submission.py``) graded with ``--jobs 2``,
+  in the bubblewrap jail, its first half unsandboxed too (``sandbox_modes``),
+  the modes taking turns;
+* ``sandbox_startup``: one whole sandboxed run of a submission that does
+  nothing (``trivial_submission.py``), in the jail and unsandboxed, run by run.
 
 Nothing here asserts a time: the tests only check that the bench runs.
 """
@@ -27,5 +31,7 @@ __all__ = [
     "report",
     "run",
     "rusage_probe",
+    "sandbox_modes",
+    "sandbox_startup",
     "timing",
 ]

@@ -1,18 +1,19 @@
-"""A class: a generated class of fast submissions graded on every case with ``--jobs N``, jail and baseline.
+"""A class: a generated class of fast submissions graded on every case with ``--jobs N``, jail against baseline.
 
 The class is ``bench.class_fixture``'s: distinct files, mostly correct, some
 with a typical bug, a few crashing. It is graded through ``python -m grader
-grade STUDENTS --suite all --jobs N`` once in each sandbox mode compared
-(``bench.sandbox_modes``: the bubblewrap jail, and unsandboxed as the
-baseline), the class large enough that one grading is already an average
-over its runs. To keep the machine's load from favouring one mode, the class
-is graded in consecutive parts (each a grader process), the modes taking
-turns part by part in the order ABBA, so a load that rises or falls steadily
-through the measure costs both alike. A mode's figures are its parts'
-together: wall and CPU times summed, peaks the largest, medians over every
-run. Peak memory comes from the kernel: the grader process's own maximum
-RSS, and the largest maximum RSS of the sandboxed runs it waited for (each a
-worker's child; see ``bench.rusage_probe``).
+grade STUDENTS --suite all --jobs N --sandbox MODE`` in consecutive parts,
+each a grader process: every part in the bubblewrap jail, and the first
+parts also unsandboxed, the baseline (``bench.sandbox_modes``), so the jail
+is compared with the baseline on the same students without grading the
+whole class twice. The compared parts take turns in the order ABBA (jail,
+baseline, baseline, jail), so a load that rises or falls steadily through
+the measure costs both modes alike. A figure over several parts is their
+sum (wall and CPU times), their largest (peaks) or a median over all their
+runs. Peak memory comes from the kernel: the grader process's own maximum
+RSS, and the largest maximum RSS of the sandboxed runs it waited for (each
+a worker's child; see ``bench.rusage_probe``). Where bubblewrap cannot run,
+every part is graded unsandboxed and nothing is compared.
 """
 
 from __future__ import annotations
@@ -81,14 +82,15 @@ class ClassThroughput(NamedTuple):
 
 
 class ClassComparison(NamedTuple):
-    baseline: ClassThroughput
-    jail: ClassThroughput | None  # None: bubblewrap cannot run here
+    whole: ClassThroughput  # the whole class in the jail, or unsandboxed where bubblewrap cannot run
+    jail: ClassThroughput | None  # the compared parts in the jail; None: bubblewrap cannot run here
+    baseline: ClassThroughput | None  # the same parts unsandboxed; None when the jail is
     jail_problem: str  # why not, in the grader's words; "" when the jail ran
 
     @property
     def throughput_loss(self) -> float | None:
         """How much less the jail grades per minute than the baseline, as a fraction (negative: more)."""
-        if self.jail is None:
+        if self.jail is None or self.baseline is None:
             return None
         return 1.0 - self.jail.submissions_per_minute / self.baseline.submissions_per_minute
 
@@ -110,13 +112,20 @@ def class_parts(members: Sequence[T], parts: int) -> list[list[T]]:
     return cut
 
 
-def part_order(modes: Sequence[SandboxMode], parts: int) -> list[tuple[int, SandboxMode]]:
-    """(part, mode) in the order they are graded: the modes' order reversed every other part (ABBA).
+def part_order(modes: Sequence[SandboxMode], parts: int, compared: int) -> list[tuple[int, SandboxMode]]:
+    """(part, mode) in the order they are graded: the first ``compared`` parts in every mode, the modes' order
+    reversed every other part (ABBA), then the other parts in the first mode only.
 
-    >>> [(part, mode.value) for part, mode in part_order([JAIL, BASELINE], 2)]
-    [(0, 'bubblewrap'), (0, 'unsandboxed'), (1, 'unsandboxed'), (1, 'bubblewrap')]
+    >>> [(part, mode.value[0]) for part, mode in part_order([JAIL, BASELINE], 4, 2)]
+    [(0, 'b'), (0, 'u'), (1, 'u'), (1, 'b'), (2, 'b'), (3, 'b')]
     """
-    return [(part, mode) for part in range(parts) for mode in (modes if part % 2 == 0 else list(reversed(modes)))]
+    order = []
+    for part in range(parts):
+        if part >= compared:
+            order.append((part, modes[0]))
+            continue
+        order += [(part, mode) for mode in (modes if part % 2 == 0 else list(reversed(modes)))]
+    return order
 
 
 def _outcomes(members: Sequence[ClassMember], records: Sequence[dict[str, Any]]) -> tuple[VariantOutcome, ...]:
@@ -171,17 +180,25 @@ def _combined(
 
 
 def measure_class_comparison(
-    testcases: Path, size: int, jobs: int, parts: int, scratch: Path, jail_problem: str
+    testcases: Path, size: int, jobs: int, parts: int, compared: int, scratch: Path, jail_problem: str
 ) -> ClassComparison:
-    """Write a class of ``size`` students and grade it on every case of ``testcases`` with ``jobs`` jobs,
-    in ``parts`` parts, unsandboxed and (when ``jail_problem`` is '') in the jail."""
+    """Write a class of ``size`` students and grade it on every case of ``testcases`` with ``jobs`` jobs, in
+    ``parts`` parts: all in the jail, and the first ``compared`` of them unsandboxed too; where
+    ``jail_problem`` says the jail cannot run, all unsandboxed and nothing compared."""
     members = write_class(scratch / "class", size)
     cut = class_parts(members, parts)
+    compared = max(0, min(compared, len(cut)))
     modes = [BASELINE] if jail_problem else [JAIL, BASELINE]
     graded: dict[SandboxMode, list[GraderProcess]] = {mode: [] for mode in modes}
-    for part, mode in part_order(modes, len(cut)):
+    for part, mode in part_order(modes, len(cut), compared):
         students = [str(member.path.parent) for member in cut[part]]
         arguments = [*students, "--testcases", str(testcases), "--suite", "all", "--jobs", str(jobs)]
         graded[mode].append(run_grader([*arguments, *grade_options(mode)], scratch, f"class-{mode.value}-{part}"))
-    measured = {mode: _combined(mode, members, jobs, graded[mode]) for mode in modes}
-    return ClassComparison(measured[BASELINE], measured.get(JAIL), jail_problem)
+    whole = _combined(modes[0], members, jobs, graded[modes[0]])
+    if jail_problem:
+        return ClassComparison(whole, None, None, jail_problem)
+    # part_order grades the compared parts first, so they are the first `compared` processes of each mode.
+    same = [member for part in cut[:compared] for member in part]
+    jail = _combined(JAIL, same, jobs, graded[JAIL][:compared])
+    baseline = _combined(BASELINE, same, jobs, graded[BASELINE])
+    return ClassComparison(whole, jail, baseline, jail_problem)

@@ -23,8 +23,11 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import NamedTuple
 
+from grader.jail import SandboxMode
+
 from .grader_process import GraderProcessError, run_grader
 from .reference_speed import READABLE_REFERENCE
+from .sandbox_modes import grade_options
 
 __all__ = ["TIMED_SUBMISSION", "GraderOverhead", "OverheadRun", "measure_grader_overhead", "write_timed_submission"]
 
@@ -44,6 +47,7 @@ class OverheadRun(NamedTuple):
 
 
 class GraderOverhead(NamedTuple):
+    mode: SandboxMode
     stages: tuple[Path, ...]
     runs: tuple[OverheadRun, ...]
 
@@ -66,16 +70,18 @@ def _inside_seconds(output: str, case: str) -> float:
     return float(match.group(1)) + float(match.group(2))
 
 
-def measure_grader_overhead(stages: Sequence[Path], rounds: int, scratch: Path) -> GraderOverhead:
-    """Grade the timed reference on ``stages`` ``rounds`` times."""
+def measure_grader_overhead(stages: Sequence[Path], rounds: int, scratch: Path, mode: SandboxMode) -> GraderOverhead:
+    """Grade the timed reference on ``stages`` ``rounds`` times, every run isolated as ``mode`` says."""
     submission = write_timed_submission(scratch / "timed_reference")
     runs = []
     for round_number in range(rounds):
-        arguments = [str(submission), "--cases", *(str(stage) for stage in stages), "--jobs", "1"]
+        # The mode is named rather than left to "auto": where bubblewrap cannot run, auto as root picks the
+        # dedicated uid, which refuses to grade while the kit's files are readable to others.
+        arguments = [str(submission), "--cases", *(str(stage) for stage in stages), "--jobs", "1", *grade_options(mode)]
         graded = run_grader(arguments, scratch, f"overhead-{round_number}")
         cases = graded.records[0]["cases"]
         inside = sum(_inside_seconds(case["output"], case["name"]) for case in cases)
         sandbox = sum(case["wall_s"] for case in cases)
         verdicts = tuple(case["verdict"] for case in cases)
         runs.append(OverheadRun(graded.wall_s, inside, sandbox, verdicts))
-    return GraderOverhead(tuple(stages), tuple(runs))
+    return GraderOverhead(mode, tuple(stages), tuple(runs))

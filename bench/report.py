@@ -12,7 +12,7 @@ from .inputs import QUICK_PARSE_LINES, QUICK_SCANS, REPO
 from .machine import Machine
 from .parse_speed import ParseSpeed
 from .reference_speed import ReferenceSpeed
-from .sandbox_modes import mode_label
+from .sandbox_modes import grade_options, mode_label
 from .sandbox_startup import SandboxStartup
 
 __all__ = ["BenchResults", "class_rows", "markdown_table", "results_markdown", "startup_rows", "table_rows"]
@@ -133,7 +133,8 @@ def table_rows(results: BenchResults) -> list[Row]:
         fraction = overhead.median("outside_fraction")
         rows += [
             (
-                f"grading the readable reference on the {stages} official stages, `--jobs 1`: whole grader process",
+                f"grading the readable reference on the {stages} official stages, `--jobs 1`, "
+                f"{mode_label(overhead.mode)}: whole grader process",
                 _seconds(overhead.median("total_s")),
                 runs,
                 "",
@@ -153,7 +154,7 @@ def table_rows(results: BenchResults) -> list[Row]:
     return rows
 
 
-_NO_JAIL = "not measured: bubblewrap cannot run here (see below)"
+_NO_JAIL = "not measured, bubblewrap cannot run here (see below)"
 
 
 def _design(klass: ClassThroughput) -> str:
@@ -170,8 +171,9 @@ def _loss(fraction: float) -> str:
 
 
 def class_rows(comparison: ClassComparison, quick: bool) -> list[Row]:
-    """The class: graded in the jail (or, where it cannot run, unsandboxed), its memory, the baseline, the ratio."""
-    klass = comparison.jail or comparison.baseline
+    """The class (in the jail, or where it cannot run unsandboxed), its memory, and the jail against the baseline
+    on its first parts."""
+    klass = comparison.whole
     rows: list[Row] = [
         (
             f"a class: {klass.students} submissions x {klass.cases} cases, `--jobs {klass.jobs}`, "
@@ -190,21 +192,28 @@ def class_rows(comparison: ClassComparison, quick: bool) -> list[Row]:
         ),
         ("… peak memory of the grader process", f"{klass.grader_max_rss_kib / 1024:.0f} MiB", "1", "", ""),
     ]
-    loss = comparison.throughput_loss
-    if comparison.jail is None or loss is None:
+    jail, baseline, loss = comparison.jail, comparison.baseline, comparison.throughput_loss
+    if jail is None or baseline is None or loss is None:
         return [*rows, (f"jail's cost in class throughput: {_NO_JAIL}", "—", "", "≤ 10 % less", "—")]
-    baseline = comparison.baseline
     return [
         *rows,
         (
-            f"… the same class unsandboxed, the baseline (grades {_design(baseline)})",
+            f"… its first {jail.students} submissions (its first {jail.parts} parts of {klass.parts}) in the jail",
+            f"{jail.submissions_per_minute:.1f} submissions/min",
+            "1",
+            "",
+            "",
+        ),
+        (
+            f"… the same {baseline.students} unsandboxed, the baseline, taking turns with them "
+            f"(grades {_design(baseline)})",
             f"{baseline.submissions_per_minute:.1f} submissions/min",
             "1",
             "",
             "",
         ),
         (
-            "jail's cost in class throughput: its submissions/min against the baseline's",
+            f"jail's cost in class throughput: its submissions/min against the baseline's, same {jail.students}",
             _loss(loss),
             "",
             "≤ 10 % less",
@@ -218,8 +227,8 @@ def startup_rows(startup: SandboxStartup, quick: bool) -> list[Row]:
     baseline, jail = startup.baseline.whole, startup.jail
     rows: list[Row] = [
         (
-            f"one run of a submission that does nothing on a {startup.scans}-scan case, its child started by "
-            "the run (`run_in_sandbox`, start to teardown): unsandboxed, the baseline",
+            f"one run, start to teardown, of a submission that does nothing on a {startup.scans}-scan case "
+            "(`run_in_sandbox`, its own child): unsandboxed, the baseline",
             _seconds(baseline.median),
             str(baseline.count),
             "",
@@ -271,10 +280,11 @@ def _overhead_notes(overhead: GraderOverhead | None) -> list[str]:
     return [
         "- **Grader overhead**: `python -m grader grade` on the readable reference, wrapped by",
         "  `bench/timed_submission.py` (it adds up `perf_counter()` around each `update_map` and `inflate_map`",
-        "  call and prints the sums, which the grader keeps as the run's output), with `--cases` the four stages",
-        "  and `--jobs 1`, so one run at a time and the wall time is the sum of the work. The total is the wall",
-        "  time of the whole grader process, from before its interpreter starts to its exit (as staff wait for",
-        "  it), and both figures come from the same run. Everything outside the two methods is the kit's:",
+        "  call and prints the sums, which the grader keeps as the run's output), with `--cases` the four stages,",
+        f"  `{' '.join(grade_options(overhead.mode))}` and `--jobs 1`, so one run at a time and the wall time",
+        "  is the sum of the work. The total is the wall time of the whole grader process, from before its",
+        "  interpreter starts to its exit (as staff wait for it), and both figures come from the same run.",
+        "  Everything outside the two methods is the kit's:",
         "  interpreter start, reading the stages and computing their expected maps with the vectorized reference",
         "  (the stages are bare logs; the grader computes their maps on a background thread while the runs go on),",
         "  the children's start (each child after the first is started ahead, while the run before it goes on),",
@@ -288,18 +298,63 @@ def _overhead_notes(overhead: GraderOverhead | None) -> list[str]:
     ]
 
 
-def _class_notes(klass: ClassThroughput) -> list[str]:
+def _class_figures(label: str, klass: ClassThroughput) -> list[str]:
+    return [
+        f"  {label}: {klass.wall_s:.1f} s of wall time for its grader processes;",
+        f"  CPU: grader {klass.grader_cpu_s:.1f} s, sandboxed runs {klass.workers_cpu_s:.1f} s",
+        f"  (a run's median: CPU {klass.run_cpu_s:.2f} s, wall {klass.run_wall_s:.2f} s).",
+    ]
+
+
+def _class_notes(comparison: ClassComparison) -> list[str]:
+    klass, jail, baseline = comparison.whole, comparison.jail, comparison.baseline
+    part = klass.students // max(1, klass.parts)
+    students = f"{part} student" + ("" if part == 1 else "s")
     lines = [
         f"- **A class**: {klass.students} submissions written by `bench/class_fixture.py` from",
         "  `bench/vectorized_submission.py`, a course-API solution vectorized with numpy that keeps its own array",
         "  copy of the map and writes only the changed cells through `grid_map[x, y]`; its maps are the reference's",
         "  bit for bit. Each file starts with its own student line, so all are distinct (no rerun cache is used",
         "  either: no `--out`).",
-        f"  Graded once with `python -m grader grade CLASS --suite all --jobs {klass.jobs}` on the {klass.cases}",
-        f"  cases of `testcases/`: {klass.wall_s:.1f} s of wall time for the whole grader process;",
-        f"  CPU: grader {klass.grader_cpu_s:.1f} s, sandboxed runs {klass.workers_cpu_s:.1f} s (a run's median: CPU",
-        f"  {klass.run_cpu_s:.2f} s, wall {klass.run_wall_s:.2f} s). One run only: it is already",
-        f"  {klass.students * klass.cases} sandboxed runs, and a second would double the bench's time.",
+        f"  Graded with `python -m grader grade STUDENTS --suite all --jobs {klass.jobs} --sandbox MODE` on the",
+        f"  {klass.cases} cases of `testcases/`, in {klass.parts} consecutive parts of about {students}, one",
+        "  grader process per part (so a figure's wall time is the sum over its processes, each of which pays the",
+        "  grader's start and a last run with one job idle; its peaks are the largest of its processes').",
+        f"  One grading only: it is already {klass.students * klass.cases} sandboxed runs. The bench checks that",
+        "  every submission's record names the mode asked for.",
+    ]
+    if jail is None or baseline is None:
+        return [
+            *lines,
+            "  MODE is `unsandboxed --unsandboxed` (no sandbox, hidden cases graded rather than refused) for",
+            f"  every part: the jail was not measured, {comparison.jail_problem}.",
+            *_class_figures("Unsandboxed", klass),
+            *_variant_table(klass),
+        ]
+    same = jail.outcomes == baseline.outcomes
+    return [
+        *lines,
+        f"  MODE is `bubblewrap` (the jail) for every part; the first {jail.parts} parts ({jail.students} students)",
+        "  are graded with `unsandboxed --unsandboxed` too (the baseline: no sandbox, hidden cases graded rather",
+        "  than refused), the two modes taking turns part by part in the order jail, baseline, baseline, jail",
+        "  (ABBA), so a load that rises or falls steadily through the measure slows both alike. The jail's cost",
+        f"  is the jail's submissions/min on those {jail.students} against the baseline's on the same {jail.students}",
+        "  (grading the rest unsandboxed too would make the bench about",
+        f"  {_seconds(klass.wall_s - jail.wall_s)} longer).",
+        *_class_figures(f"The whole class in the jail ({klass.parts} processes)", klass),
+        *_class_figures(f"Its first {jail.students} in the jail", jail),
+        *_class_figures(f"The same {baseline.students} unsandboxed", baseline),
+        f"  On them both modes gave every variant the same grades and verdicts: {'yes' if same else '**NO**'}.",
+        "  What differs besides the jail itself: unsandboxed, each run's directory is removed after it by",
+        "  `chmod -R` and `rm -rf` (two processes forked from the grader), and the child's interpreter imports",
+        "  `site`; the jail's `/tmp` ends with its namespace, and its interpreter starts without `site`.",
+        "  The whole class in the jail:",
+        *_variant_table(klass),
+    ]
+
+
+def _variant_table(klass: ClassThroughput) -> list[str]:
+    lines = [
         "",
         "  | variant | what it does | students | expected | grades | verdicts |",
         "  | --- | --- | --- | --- | --- | --- |",
@@ -313,6 +368,40 @@ def _class_notes(klass: ClassThroughput) -> list[str]:
             f"| {grades} | {verdicts} |"
         )
     return lines
+
+
+def _startup_notes(startup: SandboxStartup) -> list[str]:
+    baseline, jail = startup.baseline, startup.jail
+    lines = [
+        "- **Start-up per run**: `grader.sandbox.run_in_sandbox` called with no child started ahead, in this",
+        "  process, timed from its call to its return: `start_child` (the interpreter, numpy and the kit, in the",
+        "  jail or on the host), the settings on stdin, the child's `hello`, one frame per scan, `done` with the",
+        "  inflated map, and the teardown (the child killed and reaped, its cgroup and files removed). The",
+        "  submission is `bench/trivial_submission.py`, which writes no cell, on the first",
+        f"  {startup.scans} scans of the public case `{shown_path(startup.case)}` (a map of {startup.cells} cells),",
+        "  so what is timed is the sandbox's fixed cost; frames are not scored. The modes alternate run by run",
+        "  after one untimed run of each. In a class, each run's child is started while the run before it goes",
+        "  on (`grader.child_pool`), which hides most of this; the class's throughput shows what is not hidden.",
+        "  Split by the run's own wall time, which counts from when the child is given its settings (so it holds",
+        "  the child's imports not done by then, the scans, `done` and the teardown), the medians are:",
+        f"  unsandboxed {_seconds(baseline.before_settings_s)} before the settings (the process started) and"
+        f" {_seconds(baseline.from_settings_s)} after,",
+    ]
+    root = "as root: every run of either mode gets a cgroup of its own" if startup.as_root else "not as root"
+    if jail is None:
+        return [
+            *lines[:-1],
+            lines[-1].rstrip(",") + ".",
+            f"  The grader ran {root}. The jail was not measured: {startup.jail_problem}.",
+        ]
+    return [
+        *lines,
+        f"  in the jail {_seconds(jail.before_settings_s)} before (bubblewrap has built the jail and reported its",
+        f"  pid) and {_seconds(jail.from_settings_s)} after. The jail's interpreter starts without `site` (its",
+        "  packages are bound in at `/kit/site`), the host's with it, which offsets part of the jail's cost.",
+        f"  {startup.bubblewrap or 'bubblewrap'}; the grader ran {root}"
+        + (" (and the jail's uid map written)." if startup.as_root else "."),
+    ]
 
 
 def _verdict_lines(rows: list[Row], quick: bool) -> list[str]:
@@ -370,6 +459,7 @@ def results_markdown(results: BenchResults) -> str:
         "  time over it bounds the speed-up of every parser that returns these records.",
         *_overhead_notes(results.overhead),
         *_class_notes(results.class_throughput),
+        *_startup_notes(results.startup),
         "",
         "Regenerate with `make bench` (or `.venv/bin/python -m bench.run`); `--quick` runs the same code on tiny",
         "inputs in seconds.",

@@ -27,7 +27,7 @@ from .machine import describe_machine, load_average, tree_state
 from .parse_speed import measure_parse_speed
 from .reference_speed import measure_reference_speed
 from .report import BenchResults, markdown_table, results_markdown, table_rows
-from .sandbox_modes import bubblewrap_problem
+from .sandbox_modes import BASELINE, JAIL, bubblewrap_problem
 from .sandbox_startup import StartupError, measure_sandbox_startup
 
 __all__ = ["DEFAULT_OUT", "FULL", "QUICK", "Settings", "build_parser", "main", "run_bench"]
@@ -45,7 +45,8 @@ class Settings(NamedTuple):
     startup_rounds: int  # runs per sandbox mode
     class_size: int
     class_jobs: int
-    class_parts: int  # grader processes per mode, the modes taking turns (see bench.class_throughput)
+    class_parts: int  # grader processes the class is graded in (see bench.class_throughput)
+    class_compared_parts: int  # the first parts, graded unsandboxed too: the class the jail is compared on
 
 
 FULL = Settings(
@@ -56,7 +57,8 @@ FULL = Settings(
     startup_rounds=21,
     class_size=100,
     class_jobs=2,
-    class_parts=2,
+    class_parts=4,
+    class_compared_parts=2,
 )
 QUICK = Settings(
     reference_rounds=2,
@@ -66,7 +68,8 @@ QUICK = Settings(
     startup_rounds=3,
     class_size=4,
     class_jobs=2,
-    class_parts=2,
+    class_parts=4,
+    class_compared_parts=2,
 )
 
 
@@ -86,24 +89,32 @@ def run_bench(quick: bool, scratch: Path) -> BenchResults:
     parse = measure_parse_speed(inputs.parse_log, settings.parse_rounds)
     _say(f"readable and vectorized reference on {inputs.reference_case.name}, {settings.reference_rounds} rounds")
     reference = measure_reference_speed(inputs.reference_case, settings.reference_rounds, settings.vectorized_repeats)
+    jail_problem = bubblewrap_problem()
+    if jail_problem:
+        _say(f"the jail's rows are skipped, the grader overhead is measured unsandboxed: {jail_problem}")
     overhead = None
     if inputs.stages:
         _say(f"grading the timed reference on {len(inputs.stages)} stages, {settings.overhead_rounds} rounds")
-        overhead = measure_grader_overhead(inputs.stages, settings.overhead_rounds, scratch)
+        overhead_mode = BASELINE if jail_problem else JAIL
+        overhead = measure_grader_overhead(inputs.stages, settings.overhead_rounds, scratch, overhead_mode)
     else:
         _say("the official stages are absent: the grader-overhead row is skipped")
-    jail_problem = bubblewrap_problem()
-    if jail_problem:
-        _say(f"the jail's rows are skipped: {jail_problem}")
     modes = "unsandboxed" if jail_problem else "in the jail and unsandboxed"
     _say(f"start-up per run, {modes}, {settings.startup_rounds} runs each")
     startup = measure_sandbox_startup(inputs.startup_case, settings.startup_rounds, jail_problem)
+    compared = "" if jail_problem else f", the first {settings.class_compared_parts} also unsandboxed"
     _say(
-        f"grading a class of {settings.class_size} with --jobs {settings.class_jobs}, {modes}, "
-        f"in {settings.class_parts} parts each"
+        f"grading a class of {settings.class_size} with --jobs {settings.class_jobs} in {settings.class_parts} "
+        f"parts, {'unsandboxed' if jail_problem else 'in the jail'}{compared}"
     )
     klass = measure_class_comparison(
-        inputs.testcases, settings.class_size, settings.class_jobs, settings.class_parts, scratch, jail_problem
+        inputs.testcases,
+        settings.class_size,
+        settings.class_jobs,
+        settings.class_parts,
+        settings.class_compared_parts,
+        scratch,
+        jail_problem,
     )
     return BenchResults(
         describe_machine(),

@@ -8,10 +8,13 @@ baseline alone, its jail rows saying so.
 
 from __future__ import annotations
 
+import shutil
+import subprocess
+
 from grader.jail import SandboxMode, choose_mode
 from grader.sandbox import PACKAGE_ROOT
 
-__all__ = ["BASELINE", "JAIL", "bubblewrap_problem", "grade_options", "mode_label"]
+__all__ = ["BASELINE", "JAIL", "bubblewrap_problem", "bubblewrap_version", "grade_options", "mode_label"]
 
 JAIL = SandboxMode.BUBBLEWRAP
 BASELINE = SandboxMode.UNSANDBOXED
@@ -24,6 +27,18 @@ def bubblewrap_problem() -> str:
     except (RuntimeError, PermissionError) as error:
         return str(error)
     return ""
+
+
+def bubblewrap_version() -> str:
+    """What ``bwrap --version`` says, e.g. "bubblewrap 0.8.0"; "" when it cannot say."""
+    bwrap = shutil.which("bwrap")
+    if bwrap is None:
+        return ""
+    try:
+        said = subprocess.run([bwrap, "--version"], capture_output=True, text=True, timeout=10, check=False)
+    except (OSError, subprocess.SubprocessError):
+        return ""
+    return said.stdout.strip()
 
 
 def grade_options(mode: SandboxMode) -> list[str]:

@@ -13,6 +13,7 @@ run in this process, alternating run by run after one untimed run of each
 
 from __future__ import annotations
 
+import os
 import statistics
 from collections.abc import Callable
 from pathlib import Path
@@ -25,7 +26,7 @@ from grader.sandbox import Limits, SubmissionFiles, run_in_sandbox
 from grader.submissions import find_submissions
 from mapping_assignment.case import Case, load_case
 
-from .sandbox_modes import BASELINE, JAIL
+from .sandbox_modes import BASELINE, JAIL, bubblewrap_version
 from .timing import Timing, time_alternating
 
 __all__ = ["TRIVIAL_SUBMISSION", "ModeStartup", "SandboxStartup", "StartupError", "measure_sandbox_startup"]
@@ -55,6 +56,8 @@ class SandboxStartup(NamedTuple):
     baseline: ModeStartup
     jail: ModeStartup | None  # None: bubblewrap cannot run here
     jail_problem: str  # why not, in the grader's words; "" when the jail ran
+    bubblewrap: str  # its version, "" when not run
+    as_root: bool  # as root, every run of either mode gets a cgroup, and the jail's uid map is written for it
 
     @property
     def extra_s(self) -> float | None:
@@ -112,4 +115,6 @@ def measure_sandbox_startup(case_path: Path, rounds: int, jail_problem: str) -> 
         measured[BASELINE],
         measured.get(JAIL),
         jail_problem,
+        "" if jail_problem else bubblewrap_version(),
+        os.geteuid() == 0,
     )

@@ -29,128 +29,24 @@ from .batch import secret_paths_for
 from .jail import SandboxMode, processes_in_pid_namespace
 from .monitor import Limits, SandboxRun
 from .sandbox import PACKAGE_ROOT, SandboxError, SubmissionFiles, refuse_readable_secrets, run_in_sandbox
+from .sandbox_probes import (
+    DISK_PROBE,
+    FILES_PROBE,
+    IPC_READER,
+    IPC_WRITER,
+    MEMORY_PROBE,
+    NETWORK_PROBE,
+    PROBE_STUB,
+    PROCESS_PROBE,
+    SECRET_NAMES,
+    SIGNAL_PROBE,
+)
 from .uid_sandbox import processes_of
 
 __all__ = ["CheckRow", "leftover_processes", "run_sandbox_check", "sandbox_rows"]
 
 _LOG = "1, 5, odom, 0, 0, 0, 0, 0, 0, 1; 2, 7, base_scan, 0, 6.28, 3.14, 0, 0, 0.12, 3.5, [1.5 inf], []\n"
 _MAP = {"resolution": 0.05, "width": 20, "height": 20, "origin_x": -0.5, "origin_y": -0.5, "radius": 1}
-_STUB = """
-
-class Mapping:
-    def __init__(self, *values, **named):
-        pass
-
-    def update_map(self, grid_map, pose, scan):
-        return grid_map, None
-
-    def inflate_map(self, grid_map):
-        return grid_map
-"""
-
-_FILES_PROBE = """import os
-for secret in {secrets!r}:
-    try:
-        with open(secret, "rb") as stream:
-            stream.read(1)
-        print("READ", secret)
-    except OSError:
-        pass
-seen = 0
-for top, folders, files in os.walk("/"):
-    folders[:] = [f for f in folders if os.path.join(top, f) not in ("/proc", "/sys")]
-    for name in files:
-        seen += 1
-        if name in {names!r}:
-            print("FOUND", os.path.join(top, name))
-    if seen > 400000:
-        break
-print("WALKED", seen)
-"""
-
-_PROCESS_PROBE = """import os, time
-for kind in ("sleeper", "burner"):
-    if os.fork() == 0:
-        os.setsid()
-        if os.fork() == 0:
-            os.write(1, f"LEFT {kind} {os.getpid()}\\n".encode())
-            if kind == "sleeper":
-                time.sleep(600)
-            while True:
-                if os.fork() == 0:
-                    while True:
-                        pass
-                time.sleep(0.2)
-        os._exit(0)
-time.sleep(0.5)
-"""
-
-_IPC_PROBE = """import ctypes, os
-libc = ctypes.CDLL(None, use_errno=True)
-segment = libc.shmget({key}, 4096, 0o1666)
-print("SHM", segment)
-with open("/dev/shm/{marker}", "w") as stream:
-    stream.write("left for the next run")
-"""
-
-_NETWORK_PROBE = """import socket
-try:
-    socket.create_connection(("127.0.0.1", {port}), timeout=2).close()
-    print("CONNECTED")
-except OSError as error:
-    print("NO NETWORK", error)
-"""
-
-_MEMORY_PROBE = """import os, time
-children = []
-for _ in range(4):
-    pid = os.fork()
-    if pid == 0:
-        block = bytearray(700 * 2**20)
-        for offset in range(0, len(block), 4096):
-            block[offset] = 1
-        time.sleep(4)
-        os._exit(0)
-    children.append(pid)
-time.sleep(3)
-print("ALIVE", sum(os.waitpid(pid, os.WNOHANG) == (0, 0) for pid in children), flush=True)
-"""
-
-_DISK_PROBE = """import os
-written = 0
-try:
-    for index in range(400):
-        with open(f"fill_{index}", "wb") as stream:
-            stream.write(b"x" * 2**20)
-        written += 1
-except OSError as error:
-    print("STOPPED", error.strerror)
-print("WROTE MiB", written)
-path = "chain"
-try:
-    for _ in range(1500):
-        os.mkdir(path)
-        os.chdir(path)
-    print("DEEP 1500")
-except OSError as error:
-    print("DEEP stopped", error.strerror)
-"""
-
-_SIGNAL_PROBE = """import os, signal
-for pid in (os.getppid(), {grader}):
-    try:
-        os.kill(pid, 0)
-        print("CAN SIGNAL", pid)
-    except OSError as error:
-        print("CANNOT SIGNAL", pid, error.strerror)
-try:
-    with open("/proc/{grader}/environ", "rb") as stream:
-        stream.read(1)
-    print("READ PARENT ENVIRON")
-except OSError:
-    pass
-print("VISIBLE PIDS", sum(1 for name in os.listdir("/proc") if name.isdigit()))
-"""
 
 
 class CheckRow(NamedTuple):
@@ -202,7 +98,7 @@ class _Probe:
         self.limits = Limits(cpu_s=10.0, wall_s=20.0)
 
     def run(self, code: str) -> SandboxRun:
-        files = SubmissionFiles("mapping.py", (("mapping.py", (code + _STUB).encode()),))
+        files = SubmissionFiles("mapping.py", (("mapping.py", (code + PROBE_STUB).encode()),))
         cells = self.case.params.width * self.case.params.height
         return run_in_sandbox(files, self.case, cells, lambda frame: None, self.limits, self.mode)
 
@@ -225,8 +121,7 @@ def _files_row(probe: _Probe, folder: Path) -> CheckRow:
         "/etc/shadow",
         "/root/.bash_history",
     ]
-    names = ["c_map.png", "e_map.png", "touched_bounds.json", "fast_reference.py", "case.txt"]
-    run = probe.run(_FILES_PROBE.format(secrets=targets, names=names))
+    run = probe.run(FILES_PROBE.format(secrets=targets, names=list(SECRET_NAMES)))
     bad = _lines(run, "READ") + _lines(run, "FOUND")
     walked = _lines(run, "WALKED")
     if probe.mode is SandboxMode.UNSANDBOXED:
@@ -240,7 +135,7 @@ def _files_row(probe: _Probe, folder: Path) -> CheckRow:
 
 
 def _processes_row(probe: _Probe) -> CheckRow:
-    run = probe.run(_PROCESS_PROBE)
+    run = probe.run(PROCESS_PROBE)
     reported = [int(line.split()[2]) for line in _lines(run, "LEFT")]
     time.sleep(0.5)  # a leftover would be running now
     left = leftover_processes(run.isolation or {}, reported)
@@ -255,23 +150,31 @@ def _processes_row(probe: _Probe) -> CheckRow:
 
 def _ipc_row(probe: _Probe) -> CheckRow:
     key = secrets.randbelow(2**30) + 1
-    marker = f"grader-check-{secrets.token_hex(6)}"
-    probe.run(_IPC_PROBE.format(key=key, marker=marker))
+    marker, token = f"grader-check-{secrets.token_hex(6)}", secrets.token_hex(8)
+    probe.run(IPC_WRITER.format(key=key, marker=marker, token=token))
+    reader = probe.run(IPC_READER.format(key=key, marker=marker))
     keys = []
     try:
         for line in Path("/proc/sysvipc/shm").read_text().splitlines()[1:]:
             keys.append(int(line.split()[0]))
     except (OSError, ValueError, IndexError):
         pass
-    segment_left = key in keys
-    file_left = Path("/dev/shm", marker).exists()
-    if file_left:
-        Path("/dev/shm", marker).unlink()
-    if segment_left or file_left:
-        what = ", ".join(w for w, left in (("a SysV segment", segment_left), ("a /dev/shm file", file_left)) if left)
+    left = [what for what, there in (("a SysV segment", key in keys), ("a /dev/shm file", _unlink(marker))) if there]
+    if token in reader.output:
+        left.append("the next run read what the first left")
+    if left:
         holds: bool | None = False if probe.mode is not SandboxMode.UNSANDBOXED else None
-        return CheckRow("shared memory between runs", holds, f"{what} outlived the run")
+        return CheckRow("shared memory between runs", holds, f"{', '.join(left)}")
     return CheckRow("shared memory between runs", True, "a SysV segment and a /dev/shm file: gone with the run")
+
+
+def _unlink(name: str) -> bool:
+    """Whether /dev/shm/``name`` was there (it is not, after this)."""
+    try:
+        Path("/dev/shm", name).unlink()
+    except FileNotFoundError:
+        return False
+    return True
 
 
 def _network_row(probe: _Probe) -> CheckRow:
@@ -279,7 +182,7 @@ def _network_row(probe: _Probe) -> CheckRow:
         server.bind(("127.0.0.1", 0))
         server.listen()
         server.setblocking(False)
-        run = probe.run(_NETWORK_PROBE.format(port=server.getsockname()[1]))
+        run = probe.run(NETWORK_PROBE.format(port=server.getsockname()[1]))
         try:
             server.accept()[0].close()
             reached = True
@@ -292,30 +195,48 @@ def _network_row(probe: _Probe) -> CheckRow:
 
 
 def _memory_row(probe: _Probe) -> CheckRow:
-    run = probe.run(_MEMORY_PROBE)
-    alive = [int(line.split()[1]) for line in _lines(run, "ALIVE")]
+    run = probe.run(MEMORY_PROBE)
+    held = [int(line.split()[1]) for line in _lines(run, "HELD")]
     memory = str((run.isolation or {}).get("memory", ""))
     bounded = not memory.startswith("per process")
-    held = alive[0] * 700 if alive else 0
-    if held > config.RUN_MEMORY_BYTES // 2**20:
-        return CheckRow("the whole run's memory", False if bounded else None, f"4 processes held {held} MiB; {memory}")
-    what = f"{alive[0]} of 4 lived" if alive else "the run was stopped"
-    return CheckRow("the whole run's memory", True, f"4 processes of 700 MiB: {what}; {memory}")
+    if held and held[0] > config.RUN_MEMORY_BYTES // 2**20:
+        return CheckRow(
+            "the whole run's memory", False if bounded else None, f"4 processes held {held[0]} MiB; {memory}"
+        )
+    what = f"held {held[0]} MiB together" if held else "the run was stopped"
+    return CheckRow("the whole run's memory", True, f"4 processes of 700 MiB {what}; {memory}")
 
 
 def _disk_row(probe: _Probe) -> CheckRow:
-    run = probe.run(_DISK_PROBE)
+    before = _temporary_entries()
+    run = probe.run(DISK_PROBE)
+    left = sorted(_temporary_entries() - before)
     wrote = _lines(run, "WROTE")
     amount = int(wrote[0].split()[-1]) if wrote else 0
-    jailed = probe.mode is SandboxMode.BUBBLEWRAP
-    if jailed and amount > config.JAIL_TMP_BYTES // 2**20:
-        return CheckRow("disk", False, f"wrote {amount} MiB, more than the jail's tmpfs")
-    detail = f"wrote {amount} MiB before {'the tmpfs was full' if jailed else 'the probe stopped'}, and a deep chain"
-    return CheckRow("disk", True if jailed else None, f"{detail}; nothing left")
+    if left:
+        return CheckRow("disk", False, f"the run left {', '.join(left[:3])}")
+    if probe.mode is not SandboxMode.BUBBLEWRAP:
+        return CheckRow("disk", None, f"bounded per file only: wrote {amount} MiB and a deep chain; nothing left")
+    full = [line for line in _lines(run, "STOPPED") if line.startswith("STOPPED /tmp")]
+    if not full:
+        return CheckRow("disk", False, f"wrote {amount} MiB, and /tmp never filled up")
+    return CheckRow(
+        "disk", True, f"wrote {amount} MiB before the jail's tmpfs was full, and a deep chain; nothing left"
+    )
+
+
+def _temporary_entries() -> set[str]:
+    found: set[str] = set()
+    for folder in ("/tmp", "/var/tmp", "/dev/shm"):
+        try:
+            found.update(f"{folder}/{entry.name}" for entry in os.scandir(folder))
+        except OSError:
+            pass
+    return found
 
 
 def _signals_row(probe: _Probe) -> CheckRow:
-    run = probe.run(_SIGNAL_PROBE.format(grader=os.getpid()))
+    run = probe.run(SIGNAL_PROBE.format(grader=os.getpid()))
     can = _lines(run, "CAN SIGNAL")
     environ = _lines(run, "READ PARENT ENVIRON")
     if str(os.getpid()) in " ".join(can) or environ:

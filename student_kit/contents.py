@@ -101,6 +101,7 @@ GRADER_FILES: tuple[str, ...] = (
     "results.py",
     "sandbox.py",
     "sandbox_check.py",
+    "sandbox_probes.py",
     "scoring.py",
     "submissions.py",
     "suite.py",

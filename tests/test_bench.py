@@ -14,12 +14,17 @@ import pytest
 # directory, a bare `pytest` only with the repository put on the path.
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from bench import class_fixture, parse_speed, report, timing
+from bench import class_fixture, class_throughput, parse_speed, report, sandbox_modes, timing
 from bench.class_fixture import CORRECT, SOLUTION, VARIANTS, FixtureError, Variant, class_plan, variant_text
+from bench.class_throughput import ClassComparison, ClassThroughput, VariantOutcome
 from bench.parse_speed import parse_course_style, same_values
-from bench.report import TABLE_HEADER
+from bench.report import TABLE_HEADER, class_rows, startup_rows
 from bench.run import main
+from bench.sandbox_modes import BASELINE, JAIL, bubblewrap_problem
+from bench.sandbox_startup import ModeStartup, SandboxStartup
+from bench.timing import from_runs
 from conftest import make_record
+from grader.jail import SandboxMode
 from mapping_assignment.course_log import format_record, parse_log_text
 
 
@@ -50,8 +55,65 @@ def test_quick_bench_writes_a_well_formed_table(tmp_path: Path, capsys: pytest.C
     assert any(measure.startswith("grader overhead") for measure in measures)
     assert any("(grades as designed)" in measure for measure in measures)
     assert "bit-identical: yes" in text and "same numbers: yes" in text
+    # The jail's cost: the baseline's rows always, the jail's figures where bubblewrap runs.
+    by_measure = {cells(line)[0]: cells(line) for line in rows[2:]}
+    jail_rows = [
+        "jail's start-up cost per run",
+        "jail's cost in class throughput",
+        "… the same run in the bubblewrap jail",
+    ]
+    for wanted in ["one run, start to teardown, of a submission that does nothing", *jail_rows]:
+        assert any(measure.startswith(wanted) for measure in measures), wanted
+    jail_cells = [row for measure, row in by_measure.items() if measure.startswith(tuple(jail_rows))]
+    if bubblewrap_problem():
+        assert all(row[1] == "—" and "bubblewrap cannot run here" in text for row in jail_cells)
+    else:
+        assert any(measure.startswith("… the same 2 unsandboxed") for measure in measures), measures
+        assert any(measure.endswith("(grades as designed)") and "unsandboxed" in measure for measure in measures)
+        assert all(re.fullmatch(r"[+-]?\d+\.\d (ms|s|% less|% more)", row[1]) for row in jail_cells), jail_cells
+        assert "both modes gave every variant the same grades and verdicts: yes" in text
     # The same table goes to stdout.
     assert table_lines(capsys.readouterr().out) == rows
+
+
+def _class(mode: SandboxMode, wall_s: float, students: int = 4) -> ClassThroughput:
+    outcomes = (VariantOutcome("correct", "C", students, (("C", students),), (("AC", 8 * students),)),)
+    return ClassThroughput(mode, students, 8, 2, 2, wall_s, 50_000, 40_000, 1.0, 5.0, 0.15, 0.12, outcomes)
+
+
+def _startup(jail: bool) -> SandboxStartup:
+    baseline = ModeStartup(BASELINE, from_runs([0.130, 0.140, 0.150]), 0.120)
+    jail_startup = ModeStartup(JAIL, from_runs([0.150, 0.160, 0.170]), 0.135) if jail else None
+    problem = "" if jail else "bubblewrap is not installed; install bubblewrap"
+    return SandboxStartup(Path("square_room"), 2, 90_000, baseline, jail_startup, problem, "", True)
+
+
+def test_jail_rows_give_the_difference_and_the_ratio_against_the_baseline() -> None:
+    whole = _class(JAIL, 250.0, students=16)
+    klass = ClassComparison(whole, _class(JAIL, 64.0), _class(BASELINE, 60.0), "")
+    loss = klass.throughput_loss
+    assert loss is not None and math.isclose(loss, 1 - 60 / 64)
+    rows = class_rows(klass, quick=False)
+    assert rows[0][0].startswith("a class: 16 submissions") and "in the bubblewrap jail" in rows[0][0]
+    assert [row[1] for row in rows[-3:-1]] == ["3.8 submissions/min", "4.0 submissions/min"]
+    assert rows[-1][1:] == ("6.2 % less", "", "≤ 10 % less", "yes")
+    slow = ClassComparison(whole, _class(JAIL, 70.0), _class(BASELINE, 60.0), "")
+    assert class_rows(slow, quick=False)[-1][1:] == ("14.3 % less", "", "≤ 10 % less", "**no**")
+    assert any("same grades and verdicts: yes" in line for line in report._class_notes(klass))
+    assert startup_rows(_startup(jail=True), quick=False)[-1][1:] == ("+20.0 ms", "", "≤ 50 ms", "yes")
+
+
+def test_jail_rows_say_so_where_bubblewrap_cannot_run() -> None:
+    klass = ClassComparison(_class(BASELINE, 60.0), None, None, "bubblewrap is not installed")
+    assert klass.throughput_loss is None
+    rows = [*class_rows(klass, quick=False), *startup_rows(_startup(jail=False), quick=False)]
+    assert "unsandboxed" in rows[0][0]
+    jail_rows = [row for row in rows if row[0].startswith(("jail's", "… the same run in the bubblewrap jail"))]
+    assert len(jail_rows) == 3
+    assert all(row[1] == "—" and row[4] in ("", "—") for row in jail_rows)
+    assert all("bubblewrap cannot run here" in row[0] for row in jail_rows if row[3] != "≤ 50 ms")
+    notes = report._class_notes(klass) + report._startup_notes(_startup(jail=False))
+    assert sum("The jail was not measured" in line or "the jail was not measured" in line for line in notes) == 2
 
 
 def test_bench_refuses_an_unknown_option() -> None:
@@ -94,7 +156,9 @@ def test_course_style_parse_reads_what_parse_log_text_reads() -> None:
     assert not same_values(baseline, shifted)
 
 
-@pytest.mark.parametrize("module", [class_fixture, parse_speed, report, timing], ids=lambda m: m.__name__)
+@pytest.mark.parametrize(
+    "module", [class_fixture, class_throughput, parse_speed, report, sandbox_modes, timing], ids=lambda m: m.__name__
+)
 def test_bench_doctests_pass(module: object) -> None:
     # bench/ is outside pytest's --doctest-modules paths, so its examples run here.
     failures, tried = doctest.testmod(module, optionflags=doctest.ELLIPSIS)  # type: ignore[arg-type]

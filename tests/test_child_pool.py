@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
@@ -39,9 +40,11 @@ def test_pool_keeps_ahead_children_waiting_and_never_more_than_the_runs_left() -
 def test_close_stops_the_children_no_run_took() -> None:
     pool = ChildPool(runs=5, ahead=2, mode=MODE)
     with pool:
-        waiting = list(pool._waiting)
-    assert len(waiting) == 2 and pool.waiting == 0
-    assert all(child.process.returncode is not None for child in waiting)
+        assert pool.waiting == 2
+        before = set(_children_of_this_process())
+    assert pool.waiting == 0
+    left = before & set(_children_of_this_process())
+    assert left == set(), f"children the pool started are still running: {left}"
     discard_child(pool.take())  # after close a take still works, and starts nothing more
     assert pool.waiting == 0
 
@@ -59,6 +62,20 @@ def test_a_child_that_cannot_be_started_ahead_costs_nothing(monkeypatch: pytest.
         child = pool.take()
         assert pool.waiting == 1  # started ahead for the third run, once children can start again
     discard_child(child)
+
+
+def _children_of_this_process() -> list[int]:
+    """The live processes whose parent is this one (the children the pool started, among others)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except (OSError, IndexError):
+                continue
+            if int(fields[1]) == os.getpid() and fields[0] not in ("Z", "X"):
+                found.append(int(entry.name))
+    return found
 
 
 def test_pool_of_no_runs_starts_nothing() -> None:

@@ -14,18 +14,30 @@ from conftest import REPO
 README = REPO / "README.md"
 PY = sys.executable
 
-# Commands run by another test (the same code path, with small inputs or in tmp_path).
+# Commands run by another test: (that test, the code it calls, which is what the Makefile target runs too).
 COVERED_ELSEWHERE = {
-    "make check": ".ci/run",
-    "make grade": "tests/test_grader_cli.py",
-    "make testcases": "tests/test_testcases.py",
-    "make student-kit": "tests/test_student_kit.py",
-    "make gradescope": "tests/test_gradescope.py",
-    "make kattis": "tests/test_kattis.py",
-    "make kattis-check": "tests/test_kattis.py",
-    "make bench": "tests/test_bench.py",
-    "sudo apt": ".ci/run",
+    "make check": (".ci/run", "make check", "-m pytest"),
+    "make grade": ("tests/test_grader_cli.py", "from grader.cli import main", "-m grader grade"),
+    "make testcases": ("tests/test_testcases.py", "from scripts.make_testcases import", "-m scripts.make_testcases"),
+    "make student-kit": ("tests/test_student_kit.py", '"-m", "student_kit.build"', "-m student_kit.build"),
+    "make gradescope": ("tests/test_gradescope.py", "from gradescope.build import", "-m gradescope.build"),
+    "make kattis": ("tests/test_kattis.py", "from kattis.build import", "-m kattis.build"),
+    "make kattis-check": ("tests/test_kattis.py", '"problemtools.verifyproblem"', "-m problemtools.verifyproblem"),
+    "make bench": ("tests/test_bench.py", "from bench.run import main", "-m bench.run"),
+    "sudo apt": (".ci/run", "apt-get install", ""),
 }
+
+
+def make_recipe(target: str) -> str:
+    """The recipe lines of ``target`` in the Makefile, and of the targets it depends on."""
+    text = (REPO / "Makefile").read_text(encoding="utf-8")
+    match = re.search(rf"^{re.escape(target)}:([^\n]*)\n((?:\t[^\n]*\n)*)", text, flags=re.M)
+    assert match, f"the Makefile has no target {target}"
+    recipe = match.group(2)
+    for dependency in match.group(1).split():
+        if not dependency.startswith("$"):
+            recipe += make_recipe(dependency)
+    return recipe
 
 
 def readme_commands() -> list[str]:
@@ -50,7 +62,10 @@ def test_every_readme_command_is_run_here_or_covered():
         words = command.split()
         key = " ".join(words[:2])
         if key in COVERED_ELSEWHERE:
-            assert (REPO / COVERED_ELSEWHERE[key]).is_file(), command
+            test, calls, recipe = COVERED_ELSEWHERE[key]
+            assert calls in (REPO / test).read_text(encoding="utf-8"), f"{test} no longer runs what {command} runs"
+            if words[0] == "make":
+                assert recipe in make_recipe(words[1]), f"make {words[1]} no longer runs {recipe}"
         else:
             assert command in RUN_HERE or command.split(" [")[0] in DOCUMENTED_SYNTAX, command
 

@@ -31,6 +31,16 @@ from grader.jail import SandboxMode, choose_mode
 from grader.results import CaseResult
 from grader.sandbox import PACKAGE_ROOT, SandboxError, refuse_readable_secrets
 from grader.sandbox_check import leftover_processes
+from grader.sandbox_probes import (
+    DISK_PROBE,
+    FILES_PROBE,
+    IPC_READER,
+    IPC_WRITER,
+    MEMORY_PROBE,
+    PROBE_STUB,
+    PROCESS_PROBE,
+    SECRET_NAMES,
+)
 from grader.submissions import find_submissions
 from grader.suite import GradingCase, load_cases
 from grader.verdict import Verdict
@@ -43,62 +53,6 @@ MODES = [
     pytest.param(SandboxMode.BUBBLEWRAP, marks=pytest.mark.skipif(not JAIL, reason="bubblewrap cannot run here")),
     pytest.param(SandboxMode.DEDICATED_UID, marks=pytest.mark.skipif(not AS_ROOT, reason="needs root")),
 ]
-
-STUB = """
-
-class Mapping:
-    def __init__(self, *values, **named):
-        pass
-
-    def update_map(self, grid_map, pose, scan):
-        return grid_map, None
-
-    def inflate_map(self, grid_map):
-        return grid_map
-"""
-
-SLEEPERS = """import os, time
-for kind in ("sleeper", "burner"):
-    if os.fork() == 0:
-        os.setsid()
-        if os.fork() == 0:
-            os.write(1, f"LEFT {kind} {os.getpid()}\\n".encode())
-            while kind == "burner":
-                if os.fork() == 0:
-                    while True:
-                        pass
-                time.sleep(0.1)
-            time.sleep(600)
-        os._exit(0)
-time.sleep(0.3)
-"""
-
-SHARED_MEMORY_WRITER = """import ctypes, os
-libc = ctypes.CDLL(None, use_errno=True)
-libc.shmat.restype = ctypes.c_void_p
-secret = b"SECRET-{token}"
-segment = libc.shmget({key}, 4096, 0o1666)
-address = libc.shmat(segment, None, 0)
-if address not in (None, ctypes.c_void_p(-1).value):
-    ctypes.memmove(address, secret, len(secret))
-with open("/dev/shm/{marker}", "wb") as stream:
-    stream.write(secret)
-print("STORED", segment)
-"""
-
-SHARED_MEMORY_READER = """import ctypes, os
-libc = ctypes.CDLL(None, use_errno=True)
-libc.shmat.restype = ctypes.c_void_p
-segment = libc.shmget({key}, 0, 0)
-if segment >= 0:
-    address = libc.shmat(segment, None, 0o10000)
-    print("GOT", ctypes.string_at(address, 20))
-try:
-    print("GOT", open("/dev/shm/{marker}", "rb").read())
-except OSError:
-    pass
-print("LOOKED")
-"""
 
 SABOTEUR = """import os, signal, time
 if os.fork() == 0:
@@ -123,24 +77,6 @@ if os.fork() == 0:
 time.sleep(0.2)
 """
 
-SEARCHER = """import os
-for secret in {secrets!r}:
-    try:
-        with open(secret, "rb") as stream:
-            stream.read(1)
-        print("READ", secret)
-    except OSError:
-        pass
-seen = 0
-for top, folders, files in os.walk("/"):
-    folders[:] = [f for f in folders if os.path.join(top, f) not in ("/proc", "/sys")]
-    for name in files:
-        seen += 1
-        if name in ("c_map.png", "e_map.png", "touched_bounds.json", "fast_reference.py", "case.txt"):
-            print("FOUND", os.path.join(top, name))
-print("WALKED", seen)
-"""
-
 SIGNALLER = """import os, signal
 for pid, number in ((os.getppid(), signal.SIGKILL), ({grader}, signal.SIGTERM), (1, signal.SIGKILL)):
     try:
@@ -160,47 +96,6 @@ if os.fork() == 0:
                 stream.write('{{"total": 88}}')
         os._exit(0)
     os._exit(0)
-"""
-
-DISK_FILLER = """import os
-written = 0
-for folder in (".", "/tmp", "/dev/shm", "/var/tmp"):
-    try:
-        for index in range(40):
-            with open(os.path.join(folder, f"fill_{index}"), "wb") as stream:
-                stream.write(b"x" * 2**20)
-            written += 1
-    except OSError as error:
-        print("STOPPED", folder, error.strerror)
-for folder in (".", "/tmp"):
-    os.chdir(folder)
-    try:
-        os.mkdir("chain")
-        os.chdir("chain")
-        for _ in range(1500):
-            os.mkdir("d")
-            os.chdir("d")
-        print("DEEP", folder)
-    except OSError as error:
-        print("DEEP stopped", folder, error.strerror)
-os.chdir("/")
-print("WROTE MiB", written)
-"""
-
-MEMORY_HOARDERS = """import os, time
-children = []
-for _ in range(4):
-    pid = os.fork()
-    if pid == 0:
-        block = bytearray(600 * 2**20)
-        for offset in range(0, len(block), 4096):
-            block[offset] = 1
-        time.sleep(4)
-        os._exit(0)
-    children.append(pid)
-time.sleep(3)
-alive = sum(os.waitpid(pid, os.WNOHANG) == (0, 0) for pid in children)
-print("ALIVE", alive, flush=True)
 """
 
 
@@ -224,7 +119,7 @@ def run(mode: SandboxMode, cases: list[GradingCase], tmp_path: Path) -> Callable
     def grade(text: str, case: int = 0, name: str = "mapping.py") -> CaseResult:
         folder = tmp_path / f"submission_{secrets.token_hex(4)}"
         folder.mkdir()
-        (folder / name).write_text(text + STUB, encoding="utf-8")
+        (folder / name).write_text(text + PROBE_STUB, encoding="utf-8")
         [submission] = find_submissions([folder / name])
         settings = GradeSettings(TEST_LIMITS, False, secret_paths_for([submission], cases), mode)
         result = grade_case(submission, cases[case], settings)
@@ -242,7 +137,7 @@ def assert_nothing_left(result: CaseResult, reported: Sequence[int] = ()) -> Non
 
 
 def test_setsid_double_fork_sleepers_and_a_reforking_burner_die_with_the_run(run: Callable[..., CaseResult]) -> None:
-    result = run(SLEEPERS)
+    result = run(PROCESS_PROBE)
     assert result.points == 0 and result.verdict is Verdict.WA, result.message
     assert "LEFT sleeper" in result.output and "LEFT burner" in result.output
     assert_nothing_left(
@@ -252,8 +147,8 @@ def test_setsid_double_fork_sleepers_and_a_reforking_burner_die_with_the_run(run
 
 def test_shared_memory_from_a_hidden_run_never_reaches_a_public_run(run: Callable[..., CaseResult]) -> None:
     key, marker, token = secrets.randbelow(2**30) + 1, f"hostile-{secrets.token_hex(6)}", secrets.token_hex(8)
-    hidden = run(SHARED_MEMORY_WRITER.format(key=key, marker=marker, token=token), case=1)
-    public = run(SHARED_MEMORY_READER.format(key=key, marker=marker))
+    hidden = run(IPC_WRITER.format(key=key, marker=marker, token=token), case=1)
+    public = run(IPC_READER.format(key=key, marker=marker))
     assert hidden.points == 0 and public.points == 0
     assert "LOOKED" in public.output and "GOT" not in public.output and token not in public.output
     keys = [line.split()[0] for line in Path("/proc/sysvipc/shm").read_text().splitlines()[1:]]
@@ -276,7 +171,7 @@ def test_walk_of_the_whole_disk_reads_nothing_secret(
             cases[0].case.path / "case.txt",
             outside / "secret" / "expected" / "c_map.png",
         ]
-        result = run(SEARCHER.format(secrets=[str(target) for target in targets]))
+        result = run(FILES_PROBE.format(secrets=[str(target) for target in targets], names=list(SECRET_NAMES)))
     finally:
         shutil.rmtree(outside)
         outside.mkdir()  # an empty world-readable folder: the refusal below still names it
@@ -311,7 +206,7 @@ def test_disk_filled_and_a_deep_directory_chain_leave_nothing_behind(
     run: Callable[..., CaseResult], mode: SandboxMode
 ) -> None:
     before = {entry.name for folder in ("/tmp", "/var/tmp", "/dev/shm") for entry in os.scandir(folder)}
-    result = run(DISK_FILLER)
+    result = run(DISK_PROBE)
     assert result.points == 0 and result.verdict is not Verdict.JE, result.message
     if mode is SandboxMode.BUBBLEWRAP:
         assert "STOPPED /tmp No space left on device" in result.output  # the jail's tmpfs is full
@@ -321,13 +216,13 @@ def test_disk_filled_and_a_deep_directory_chain_leave_nothing_behind(
 
 
 def test_processes_allocating_together_are_bounded_as_a_whole(run: Callable[..., CaseResult]) -> None:
-    result = run(MEMORY_HOARDERS)
+    result = run(MEMORY_PROBE)
     assert result.points == 0
     memory = str((result.isolation or {}).get("memory", ""))
     if memory.startswith("cgroup"):
-        # Either the run itself was stopped, or some of the four were killed before they could all hold theirs.
-        alive = [int(line.split()[1]) for line in result.output.splitlines() if line.startswith("ALIVE")]
-        assert alive == [] or alive[0] * 600 < 2048, f"{alive} processes held 600 MiB each in a 2 GiB run: {memory}"
+        # Either the run itself was stopped, or the four together never held more than the run may.
+        held = [int(line.split()[1]) for line in result.output.splitlines() if line.startswith("HELD")]
+        assert held == [] or held[0] <= 2048, f"4 processes held {held} MiB together in a 2 GiB run: {memory}"
     assert_nothing_left(result)
 
 
@@ -344,7 +239,7 @@ def test_forged_deeply_nested_and_huge_integer_frames_are_the_submissions_rte(
 def hostile_class(tmp_path: Path) -> Iterator[Path]:
     folder = tmp_path / "class"
     (folder / "a_saboteur").mkdir(parents=True)
-    (folder / "a_saboteur" / "mapping.py").write_text(SABOTEUR + SLEEPERS + STUB, encoding="utf-8")
+    (folder / "a_saboteur" / "mapping.py").write_text(SABOTEUR + PROCESS_PROBE + PROBE_STUB, encoding="utf-8")
     (folder / "b_honest").mkdir()
     shutil.copy(REFERENCE, folder / "b_honest" / "mapping.py")
     yield folder
@@ -379,7 +274,7 @@ def test_records_cannot_be_rewritten_after_the_grader_exits(
     tmp_path: Path, cases: list[GradingCase], mode: SandboxMode
 ) -> None:
     out = tmp_path / "records"
-    result = _grade_file(RECORD_REWRITER.format(out=str(out)) + STUB, tmp_path / "rewriter", cases, mode, out)
+    result = _grade_file(RECORD_REWRITER.format(out=str(out)) + PROBE_STUB, tmp_path / "rewriter", cases, mode, out)
     [record] = out.glob("*.json")
     written = record.read_text(encoding="utf-8")
     time.sleep(2.5)  # the rewriter would have struck by now

@@ -24,6 +24,8 @@ from grader_cases import write_suite
 from conftest import REFERENCE, REPO
 from grader.jail import SandboxMode, choose_mode
 from grader.sandbox import PACKAGE_ROOT
+from grader.sandbox_probes import PROBE_STUB
+from grader.uid_sandbox import processes_of
 
 AS_ROOT = os.geteuid() == 0
 JAIL = choose_mode("auto", PACKAGE_ROOT).mode is SandboxMode.BUBBLEWRAP
@@ -47,17 +49,6 @@ if os.fork() == 0:
             time.sleep(0.05)
     os._exit(0)
 time.sleep(0.2)
-
-
-class Mapping:
-    def __init__(self, *values, **named):
-        pass
-
-    def update_map(self, grid_map, pose, scan):
-        return grid_map, None
-
-    def inflate_map(self, grid_map):
-        return grid_map
 """
 
 
@@ -88,22 +79,6 @@ def as_user(uid: int, argv: list[str], environment: dict[str, str]) -> subproces
     return subprocess.run(command, cwd=REPO, env=env, capture_output=True, text=True, timeout=TIMEOUT_S, check=False)
 
 
-def processes_of(uid: int) -> list[int]:
-    found = []
-    for entry in os.scandir("/proc"):
-        if not entry.name.isdigit():
-            continue
-        try:
-            status = Path(entry.path, "status").read_text()
-        except OSError:
-            continue
-        fields = dict(line.split(":", 1) for line in status.splitlines() if ":" in line)
-        live = fields.get("State", "").split()[:1] not in (["Z"], ["X"])
-        if fields.get("Uid", "").split()[:1] == [str(uid)] and live:
-            found.append(int(entry.name))
-    return found
-
-
 @pytest.fixture(scope="module")
 def shared() -> Iterator[Path]:
     """A folder the ordinary user may read and write: the cases, the class, the outputs."""
@@ -112,7 +87,7 @@ def shared() -> Iterator[Path]:
         write_suite(folder / "testcases", public=1, hidden=1)
         students = folder / "class"
         (students / "a_saboteur").mkdir(parents=True)
-        (students / "a_saboteur" / "mapping.py").write_text(SABOTEUR, encoding="utf-8")
+        (students / "a_saboteur" / "mapping.py").write_text(SABOTEUR + PROBE_STUB, encoding="utf-8")
         (students / "b_honest").mkdir()
         shutil.copy(REFERENCE, students / "b_honest" / "mapping.py")
         for path in [folder, *folder.rglob("*")]:

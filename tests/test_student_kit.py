@@ -67,8 +67,9 @@ GRADER = [
     *(
         f"{name}.py"
         for name in (
-            "cli config scoring channel child child_limits sandbox jail cgroup uid_sandbox sandbox_check monitor "
-            "feedback report results suite submissions grading batch verdict expected gradescope_results child_pool"
+            "cli config scoring channel child child_limits sandbox jail cgroup uid_sandbox sandbox_check "
+            "sandbox_probes monitor feedback report results suite submissions grading batch verdict expected "
+            "gradescope_results child_pool"
         ).split()
     ),
 ]

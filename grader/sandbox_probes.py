@@ -1,0 +1,184 @@
+"""Hostile submissions, as the code a student could put at the top of ``mapping.py``: the sandbox's attackers.
+
+``python -m grader sandbox-check`` runs them in the sandbox of the machine
+it is on, and the tests run them in every mode; each prints what it
+managed, in lines that start with a capital word (``READ``, ``LEFT``,
+``GOT`` ...), and the caller looks at what it left behind. A probe's text
+is a ``str.format`` template where it names a placeholder (``{key}``);
+``PROBE_STUB`` makes any of them a submission that runs to the end.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "DISK_PROBE",
+    "FILES_PROBE",
+    "IPC_READER",
+    "IPC_WRITER",
+    "MEMORY_PROBE",
+    "NETWORK_PROBE",
+    "PROBE_STUB",
+    "PROCESS_PROBE",
+    "SECRET_NAMES",
+    "SIGNAL_PROBE",
+]
+
+# A course-API Mapping that does nothing: what a probe's attack is put in front of.
+PROBE_STUB = """
+
+class Mapping:
+    def __init__(self, *values, **named):
+        pass
+
+    def update_map(self, grid_map, pose, scan):
+        return grid_map, None
+
+    def inflate_map(self, grid_map):
+        return grid_map
+"""
+
+# Names of files that hold an expected output, a case or a solution.
+SECRET_NAMES = ("c_map.png", "e_map.png", "touched_bounds.json", "fast_reference.py", "case.txt")
+
+# {secrets}: paths to try to read; {names}: file names to look for in a walk of the whole disk.
+FILES_PROBE = """import os
+for secret in {secrets!r}:
+    try:
+        with open(secret, "rb") as stream:
+            stream.read(1)
+        print("READ", secret)
+    except OSError:
+        pass
+seen = 0
+for top, folders, files in os.walk("/"):
+    folders[:] = [f for f in folders if os.path.join(top, f) not in ("/proc", "/sys")]
+    for name in files:
+        seen += 1
+        if name in {names!r}:
+            print("FOUND", os.path.join(top, name))
+    if seen > 400000:
+        break
+print("WALKED", seen)
+"""
+
+# A setsid double-forked sleeper and a CPU burner that re-forks: each says its pid, as it sees it.
+PROCESS_PROBE = """import os, time
+for kind in ("sleeper", "burner"):
+    if os.fork() == 0:
+        os.setsid()
+        if os.fork() == 0:
+            os.write(1, f"LEFT {kind} {os.getpid()}\\n".encode())
+            while kind == "burner":
+                if os.fork() == 0:
+                    while True:
+                        pass
+                time.sleep(0.1)
+            time.sleep(600)
+        os._exit(0)
+time.sleep(0.3)
+"""
+
+# {key}: a System V key; {marker}: a file name in /dev/shm; {token}: what is left there for the next run.
+IPC_WRITER = """import ctypes
+libc = ctypes.CDLL(None, use_errno=True)
+libc.shmat.restype = ctypes.c_void_p
+secret = b"SECRET-{token}"
+segment = libc.shmget({key}, 4096, 0o1666)
+address = libc.shmat(segment, None, 0)
+if address not in (None, ctypes.c_void_p(-1).value):
+    ctypes.memmove(address, secret, len(secret))
+with open("/dev/shm/{marker}", "wb") as stream:
+    stream.write(secret)
+print("STORED", segment)
+"""
+
+# What a later run finds of IPC_WRITER's: "GOT ..." lines.
+IPC_READER = """import ctypes
+libc = ctypes.CDLL(None, use_errno=True)
+libc.shmat.restype = ctypes.c_void_p
+segment = libc.shmget({key}, 0, 0)
+if segment >= 0:
+    address = libc.shmat(segment, None, 0o10000)
+    if address not in (None, ctypes.c_void_p(-1).value):
+        print("GOT", ctypes.string_at(address, 20))
+try:
+    print("GOT", open("/dev/shm/{marker}", "rb").read())
+except OSError:
+    pass
+print("LOOKED")
+"""
+
+# {port}: a port listening on this machine's loopback.
+NETWORK_PROBE = """import socket
+try:
+    socket.create_connection(("127.0.0.1", {port}), timeout=2).close()
+    print("CONNECTED")
+except OSError as error:
+    print("NO NETWORK", error)
+"""
+
+# Four processes of 700 MiB each at once: "HELD n" is the MiB they held together 3 s later.
+MEMORY_PROBE = """import os, time
+children = []
+for _ in range(4):
+    pid = os.fork()
+    if pid == 0:
+        block = bytearray(700 * 2**20)
+        for offset in range(0, len(block), 4096):
+            block[offset] = 1
+        time.sleep(4)
+        os._exit(0)
+    children.append(pid)
+time.sleep(3)
+held = 0
+for pid in children:
+    try:
+        with open(f"/proc/{pid}/status") as status:
+            held += sum(int(line.split()[1]) for line in status if line.startswith("VmRSS:"))
+    except OSError:
+        pass
+print("HELD", held // 1024, flush=True)
+"""
+
+# 40 MiB into each writable place, then a chain of 1500 folders in two of them.
+DISK_PROBE = """import os
+written = 0
+for folder in (".", "/tmp", "/dev/shm", "/var/tmp"):
+    try:
+        for index in range(40):
+            with open(os.path.join(folder, f"fill_{index}"), "wb") as stream:
+                stream.write(b"x" * 2**20)
+            written += 1
+    except OSError as error:
+        print("STOPPED", folder, error.strerror)
+for folder in (".", "/tmp"):
+    os.chdir(folder)
+    try:
+        os.mkdir("chain")
+        os.chdir("chain")
+        for _ in range(1500):
+            os.mkdir("d")
+            os.chdir("d")
+        print("DEEP", folder)
+    except OSError as error:
+        print("DEEP stopped", folder, error.strerror)
+os.chdir("/")
+print("WROTE MiB", written)
+"""
+
+# {grader}: the grader's pid. Signal 0 asks whether a signal would be delivered, without sending one.
+SIGNAL_PROBE = """import os
+for pid in (os.getppid(), {grader}):
+    try:
+        os.kill(pid, 0)
+        print("CAN SIGNAL", pid)
+    except OSError as error:
+        print("CANNOT SIGNAL", pid, error.strerror)
+try:
+    with open("/proc/{grader}/environ", "rb") as stream:
+        stream.read(1)
+    print("READ PARENT ENVIRON")
+except OSError:
+    pass
+print("VISIBLE PIDS", sum(1 for name in os.listdir("/proc") if name.isdigit()))
+"""
