@@ -173,7 +173,7 @@ def _combined(
         max(int(part["children_max_rss_kib"]) for part in usage),
         sum(float(part["self_cpu_s"]) for part in usage),
         sum(float(part["children_cpu_s"]) for part in usage),
-        statistics.median(float(case["time_s"]) for case in runs),
+        statistics.median(float(case["cpu_s"]) for case in runs),
         statistics.median(float(case["wall_s"]) for case in runs),
         _outcomes(members, records),
     )

@@ -19,9 +19,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import NamedTuple
 
-from grader import monitor
 from grader.channel import ScanFrame
 from grader.jail import SandboxMode
+from grader.monitor import RunStatus
 from grader.sandbox import Limits, SubmissionFiles, run_in_sandbox
 from grader.submissions import find_submissions
 from mapping_assignment.case import Case, load_case
@@ -82,9 +82,9 @@ def _one_run(files: SubmissionFiles, case: Case, mode: SandboxMode, kept: list[f
 
     def run() -> None:
         result = run_in_sandbox(files, case, cells, _ignore, Limits(), mode)
-        if result.status != monitor.DONE:
+        if result.status is not RunStatus.DONE:
             raise StartupError(
-                f"the trivial submission's run {mode.value} ended with {result.status}"
+                f"the trivial submission's run {mode.value} ended with {result.status.value}"
                 f"{' in ' + result.phase if result.phase else ''}: {result.details[:500]}"
             )
         kept.append(result.wall_s)

@@ -26,6 +26,9 @@ processes" rule means that fails in a non-root cgroup that holds processes
 (ours, at least), and this module does not move the grader's own processes
 to make room.
 
+``available_cores`` reads the other limit a cgroup sets, the CPU quota of a
+container, for the number of runs at a time.
+
 >>> RunCgroup.create("grader-run-0", 2**30, 16, root="/nonexistent")[1][:15]
 'not available: '
 """
@@ -38,9 +41,10 @@ import os
 import re
 import signal
 import time
+from pathlib import Path
 from typing import NamedTuple
 
-__all__ = ["RunCgroup"]
+__all__ = ["RunCgroup", "available_cores"]
 
 _KILL_SECONDS = 5.0  # how long kill_and_remove keeps trying before it gives up
 _V1_CONTROLLERS = ("memory", "pids")
@@ -333,3 +337,36 @@ class RunCgroup:
         finally:
             for handle in handles.values():
                 os.close(handle)
+
+
+_CGROUP_V2_CPU = Path("/sys/fs/cgroup/cpu.max")
+_CGROUP_V1_QUOTA = Path("/sys/fs/cgroup/cpu/cpu.cfs_quota_us")
+_CGROUP_V1_PERIOD = Path("/sys/fs/cgroup/cpu/cpu.cfs_period_us")
+
+
+def _cgroup_cpus() -> float | None:
+    """The CPUs the container's cgroup quota allows, or None when there is no quota."""
+    try:
+        if _CGROUP_V2_CPU.is_file():
+            quota, period = _CGROUP_V2_CPU.read_text().split()[:2]
+            return None if quota == "max" else int(quota) / int(period)
+        if _CGROUP_V1_QUOTA.is_file() and _CGROUP_V1_PERIOD.is_file():
+            quota_us = int(_CGROUP_V1_QUOTA.read_text())
+            return None if quota_us <= 0 else quota_us / int(_CGROUP_V1_PERIOD.read_text())
+    except (OSError, ValueError):
+        return None
+    return None
+
+
+def available_cores() -> int:
+    """The cores this process may use: the affinity mask, capped by a container's CPU quota.
+
+    A container sees every core of its host in its affinity mask; running
+    that many sandboxes on a one-CPU quota would make each run wait and
+    fail its wall-time limit.
+    """
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    quota = _cgroup_cpus()
+    if quota is not None:
+        cores = min(cores, max(1, int(quota + 0.5)))
+    return max(1, cores)

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import traceback
 from pathlib import Path
@@ -21,6 +20,7 @@ from mapping_assignment.atomic_write import write_text_atomically
 
 from . import config
 from .batch import grade_class, secret_paths_for
+from .cgroup import available_cores
 from .feedback import format_submission, format_summary_line, write_pictures
 from .gradescope_results import failure_results, submission_results
 from .grading import GradeSettings
@@ -49,12 +49,6 @@ def _jobs(text: str) -> int:
     return value
 
 
-def _cores() -> int:
-    if hasattr(os, "sched_getaffinity"):
-        return len(os.sched_getaffinity(0))
-    return os.cpu_count() or 1
-
-
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m grader", description="Grade mapping.py submissions.")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -74,7 +68,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--gradescope", type=Path, metavar="FILE", help="write Gradescope's results.json (one submission)"
     )
     grade.add_argument("--feedback", type=Path, metavar="DIR", help="pictures of the failing public cases")
-    grade.add_argument("--jobs", type=_jobs, default=_cores(), help="parallel runs (default: all cores)")
+    grade.add_argument(
+        "--jobs", type=_jobs, default=available_cores(), help="parallel runs (default: the cores this process may use)"
+    )
     grade.add_argument("--cpu-limit", type=_positive, metavar="S", help="CPU seconds per case (default: by case size)")
     grade.add_argument(
         "--wall-limit", type=_positive, metavar="S", help="wall seconds per case (default: from the CPU limit)"

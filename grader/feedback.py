@@ -23,12 +23,13 @@ from PIL import Image
 from mapping_assignment.atomic_write import write_bytes_atomically
 from mapping_assignment.render import cells_to_rgb, write_map_png
 
-from .results import CaseResult, SubmissionResult
+from .results import CaseResult, CheckName, Detail, SubmissionResult
 from .scoring import MapDifference, MapScore, UpdateProblem, UpdateSummary
 from .verdict import Verdict
 
 __all__ = [
     "DIFFERENCE_COLOUR",
+    "check_details",
     "difference_picture",
     "format_submission",
     "format_summary_line",
@@ -61,9 +62,13 @@ def _bounds_text(bounds: tuple[int, int, int, int]) -> str:
     return f"x {bounds[0]}..{bounds[2]}, y {bounds[1]}..{bounds[3]}"
 
 
+def _size_text(shape: tuple[int, int]) -> str:
+    return f"the map is {shape[1]}x{shape[0]} cells, not the expected size"
+
+
 def _difference_text(what: str, difference: MapDifference, against: str) -> str:
     if difference.shape is not None:
-        return f"{what}: the map is {difference.shape[1]}x{difference.shape[0]} cells, not the expected size"
+        return f"{what}: {_size_text(difference.shape)}"
     cells = "; ".join(
         f"({x}, {y}) expected {value_name(want)}, got {value_name(got)}" for x, y, want, got in difference.first
     )
@@ -72,7 +77,7 @@ def _difference_text(what: str, difference: MapDifference, against: str) -> str:
 
 def _occupancy_text(difference: MapDifference) -> str:
     if difference.shape is not None:
-        return _difference_text("map", difference, "")
+        return f"E: {_size_text(difference.shape)}, so its occupied cells cannot be the reference's"
     cells = "; ".join(f"({x}, {y}) should {'' if want else 'not '}be occupied" for x, y, want, _ in difference.first)
     return f"E: the occupied cells differ from the reference's in {difference.count} cells (first: {cells})"
 
@@ -117,20 +122,26 @@ def score_summary(score: MapScore) -> str:
     return "failed: " + ", ".join(failed) if failed else ""
 
 
-def score_details(score: MapScore, lines: Sequence[int]) -> tuple[str, ...]:
-    """What failed in a run that reached the end; ``lines`` are the log lines of the scans."""
+def check_details(score: MapScore, lines: Sequence[int]) -> tuple[Detail, ...]:
+    """What failed in a run that reached the end, each line under its check; ``lines`` are the scans' log lines."""
     details = []
     if score.occupancy is not None:
-        details.append(_occupancy_text(score.occupancy))
+        details.append(Detail(CheckName.OCCUPIED, _occupancy_text(score.occupancy)))
     if score.cells is not None:
-        details.append(_difference_text("map", score.cells, "the C-level map"))
+        details.append(Detail(CheckName.MAP, _difference_text("map", score.cells, "the C-level map")))
     if not score.checks.updates:
-        details.append(_updates_text(score.updates, lines))
+        details.append(Detail(CheckName.UPDATES, _updates_text(score.updates, lines)))
     if score.inflated_error:
-        details.append(f"inflated map: {score.inflated_error}")
+        details.append(Detail(CheckName.INFLATED, f"inflated map: {score.inflated_error}"))
     elif score.inflated is not None:
-        details.append(_difference_text("inflated map", score.inflated, "the reference's inflated map"))
+        text = _difference_text("inflated map", score.inflated, "the reference's inflated map")
+        details.append(Detail(CheckName.INFLATED, text))
     return tuple(details)
+
+
+def score_details(score: MapScore, lines: Sequence[int]) -> tuple[str, ...]:
+    """The text of ``check_details``, line by line."""
+    return tuple(detail.text for detail in check_details(score, lines))
 
 
 def sandbox_text(isolation: dict[str, object]) -> str:
@@ -151,7 +162,7 @@ def sandbox_text(isolation: dict[str, object]) -> str:
 def _case_row(case: CaseResult) -> str:
     return (
         f"  {case.name:<20} {case.verdict.value:<7} {case.e:>3} {case.c:>3} "
-        f"{f'{case.points}/{case.max_points}':>7} {case.time_s:>8.2f} s"
+        f"{f'{case.points}/{case.max_points}':>7} {case.cpu_s:>8.2f} s"
     )
 
 
@@ -169,7 +180,7 @@ def format_submission(result: SubmissionResult, verbose_sandbox: bool = True) ->
             continue
         lines.append(f"{case.name}: {case.verdict.value} ({case.verdict.meaning})")
         lines.extend(f"  {text}" for text in case.message.splitlines() if text.strip())
-        lines.extend(f"  {detail}" for detail in case.details)
+        lines.extend(f"  {text}" for text in case.detail_lines())
         if case.output.strip():
             lines.append("  output:")
             lines.extend(f"    | {text}" for text in case.output.splitlines()[:40])

@@ -26,7 +26,7 @@ from __future__ import annotations
 from typing import Any, Literal, NamedTuple
 
 from . import config
-from .results import CaseResult, SubmissionResult
+from .results import CaseResult, CheckName, SubmissionResult
 from .verdict import Verdict
 
 __all__ = [
@@ -43,14 +43,11 @@ Visibility = Literal["visible", "hidden", "after_due_date", "after_published"]
 FailureKind = Literal["submission", "grader"]
 FAILURE_TEST_NAME = "Autograder"
 
-# grader.feedback starts the line about the occupied cells (the E level)
-# with this; every other detail is about a C-level check.
-_E_DETAIL_PREFIX = "E:"
-_CHECK_NAMES = (
-    ("map", "the final map, cell for cell"),
-    ("updates", "every scan's OccupancyGridUpdate"),
-    ("inflated", "the inflated map"),
-)
+_C_CHECK_LABELS = {
+    CheckName.MAP: "the final map, cell for cell",
+    CheckName.UPDATES: "every scan's OccupancyGridUpdate",
+    CheckName.INFLATED: "the inflated map",
+}
 _FAILURE_OUTPUT: dict[FailureKind, str] = {
     "submission": "Your submission could not be graded: fix what the test below says and submit again.",
     "grader": "The autograder could not grade this submission; the course staff will look into it and regrade it.",
@@ -85,7 +82,7 @@ def _e_output(case: CaseResult) -> str:
     parts = [f"E level {verdict}.", f"Run: {_run_line(case)}"]
     if not case.verdict.ran_to_end or not case.details:
         parts.append(case.message)  # why the run stopped, or all a hidden case may tell
-    parts += [detail for detail in case.details if detail.startswith(_E_DETAIL_PREFIX)]
+    parts += case.detail_lines("E")
     if case.output.strip():
         parts.append("Output of your program:\n" + case.output)
     return "\n".join(part for part in parts if part).rstrip()
@@ -104,8 +101,8 @@ def _c_output(case: CaseResult) -> str:
         parts.append(case.message)  # a hidden case: the grader kept only the verdict
     else:
         checks = case.checks._asdict()
-        parts += [f"{label}: {_check_text(checks[name])}" for name, label in _CHECK_NAMES]
-        parts += [detail for detail in case.details if not detail.startswith(_E_DETAIL_PREFIX)]
+        parts += [f"{label}: {_check_text(checks[name.value])}" for name, label in _C_CHECK_LABELS.items()]
+        parts += case.detail_lines("C")
     return "\n".join(part for part in parts if part).rstrip()
 
 

@@ -12,19 +12,20 @@ import threading
 import traceback
 from typing import NamedTuple
 
-from . import config, monitor
+from . import config
 from .child_pool import ChildPool
-from .feedback import printable, score_details, score_summary
+from .feedback import check_details, printable, score_summary
 from .jail import SandboxMode, choose_mode, requested_mode
-from .monitor import Limits, SandboxRun
-from .results import CaseMaps, CaseResult
+from .limits import Limits
+from .monitor import RunStatus, SandboxRun
+from .results import CaseMaps, CaseResult, Detail
 from .sandbox import PACKAGE_ROOT, run_in_sandbox
 from .scoring import Checks, MapScore, ScanChecker, score_maps
 from .submissions import Submission
 from .suite import GradingCase
 from .verdict import Verdict
 
-__all__ = ["REFUSED_HIDDEN", "GradeSettings", "grade_case", "judge_error"]
+__all__ = ["REFUSED_HIDDEN", "GradeSettings", "case_result", "grade_case", "judge_error"]
 
 REFUSED_HIDDEN = (
     "refused: hidden cases are not graded without a sandbox (bubblewrap cannot run here and the grader "
@@ -52,18 +53,22 @@ class GradeSettings(NamedTuple):
         return repr((tuple(self.limits), self.reveal_hidden, self.sandbox_mode().value, self.unsandboxed_hidden))
 
 
-def _result(
+def case_result(
     case: GradingCase,
     verdict: Verdict,
     message: str,
-    settings: GradeSettings,
     run: SandboxRun | None = None,
     score: MapScore | None = None,
-    details: tuple[str, ...] = (),
+    details: tuple[Detail, ...] = (),
     maps: CaseMaps | None = None,
 ) -> CaseResult:
+    """The result of ``case`` from what is known of it: no run and no score mean 0 points and nothing checked.
+
+    The hidden-case policy is not applied here: a caller whose ``message``
+    says nothing of the case (the deadline's, say) may show it as it is.
+    """
     e, c = (score.e, score.c) if score is not None else (0, 0)
-    result = CaseResult(
+    return CaseResult(
         name=case.name,
         hidden=case.hidden,
         verdict=verdict,
@@ -72,14 +77,27 @@ def _result(
         points=e + c,
         max_points=config.POINTS_PER_CASE,
         checks=score.checks if score is not None else _NOT_RUN,
-        time_s=run.cpu_s if run is not None else 0.0,
+        cpu_s=run.cpu_s if run is not None else 0.0,
         wall_s=run.wall_s if run is not None else 0.0,
         message=printable(message),
-        details=tuple(printable(detail) for detail in details),
+        details=tuple(detail._replace(text=printable(detail.text)) for detail in details),
         output=printable(run.output) if run is not None else "",
         maps=maps,
         isolation=dict(run.isolation) if run is not None and run.isolation is not None else None,
     )
+
+
+def _result(
+    case: GradingCase,
+    verdict: Verdict,
+    message: str,
+    settings: GradeSettings,
+    run: SandboxRun | None = None,
+    score: MapScore | None = None,
+    details: tuple[Detail, ...] = (),
+    maps: CaseMaps | None = None,
+) -> CaseResult:
+    result = case_result(case, verdict, message, run, score, details, maps)
     if case.hidden and not settings.reveal_hidden:
         return result._replace(
             message=f"{verdict.meaning} (hidden case: only the verdict and points are shown)",
@@ -99,19 +117,19 @@ def judge_error(case: GradingCase, settings: GradeSettings, error: BaseException
 
 def _failure_verdict(run: SandboxRun, limits: Limits) -> tuple[Verdict, str]:
     where = f" in {run.phase}" if run.phase else ""
-    if run.status in (monitor.TLE_CPU, monitor.TLE_WALL):
+    if run.status in (RunStatus.TLE_CPU, RunStatus.TLE_WALL):
         return Verdict.TLE, f"{run.details}{where}"
-    if run.status == monitor.FAILED and run.fail is not None:
+    if run.status is RunStatus.FAILED and run.fail is not None:
         if run.fail.kind == "memory":
             return Verdict.MLE, f"ran out of memory (limit {limits.as_bytes // 2**20} MiB){where}"
         return Verdict.RTE, f"failed{where}:\n{run.details}"
-    if run.status == monitor.SIGNALLED and (
+    if run.status is RunStatus.SIGNALLED and (
         run.memory_limit_hit or run.max_rss_kib * 1024 >= _MEMORY_FRACTION * limits.as_bytes
     ):
         return Verdict.MLE, f"ran out of memory (limit {limits.as_bytes // 2**20} MiB){where}"
-    if run.status == monitor.EXITED:
+    if run.status is RunStatus.EXITED:
         return Verdict.RTE, f"{run.details}; did the submission call os._exit()?"
-    if run.status == monitor.SANDBOX_ERROR:
+    if run.status is RunStatus.SANDBOX_ERROR:
         return Verdict.JE, f"the sandbox could not run the submission; tell the course staff: {run.details}"
     return Verdict.RTE, f"{run.details}{where}"
 
@@ -166,14 +184,14 @@ def _grade(
         cancel,
         children.take() if children is not None else None,
     )
-    if run.status != monitor.DONE or run.done is None:
+    if run.status is not RunStatus.DONE or run.done is None:
         verdict, message = _failure_verdict(run, settings.limits)
         return _result(case, verdict, _clean_paths(message, run, submission), settings, run)
     inflated = run.done.inflated
     expected = case.expected  # a computed case's outputs may have been computed while the run went on
     updates = checker.summary(expected.touched_bounds)
     score = score_maps(expected, checker.cells, inflated, updates, run.done.inflated_error)
-    details = score_details(score, case.lines)
+    details = check_details(score, case.lines)
     points = score.e + score.c
     verdict = Verdict.AC if points == config.POINTS_PER_CASE else Verdict.WA
     message = score_summary(score)

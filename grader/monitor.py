@@ -1,11 +1,16 @@
 """Watch one sandboxed child: read its report and its output, enforce the grader's limits, say how it ended.
 
 ``Monitor.loop`` reads the private channel and the output pipe until both
-close, handing each scan frame to the scorer as it arrives; it kills the
-run at the wall-time limit, on too much output, on a malformed report and
-as soon as the last frame is in. ``Monitor.conclude`` turns what it saw
-(the frames, the exit status, the kernel's resource usage) into a
-``SandboxRun`` with a status from ``RunStatus``.
+close, handing each frame to the report's state machine
+(``grader.protocol``) and so each scan frame to the scorer as it arrives;
+it kills the run at the wall-time limit, on too much output, on a malformed
+report, when the grader is interrupted and as soon as the last frame is in.
+``Monitor.conclude`` turns what it saw (the frames, the exit status, the
+kernel's resource usage) into a ``SandboxRun`` with a ``RunStatus``.
+
+>>> [status.value for status in RunStatus]  # doctest: +NORMALIZE_WHITESPACE
+['done', 'failed', 'tle_cpu', 'tle_wall', 'flood', 'bad_report', 'exited', 'signalled', 'sandbox_error',
+ 'cancelled']
 """
 
 from __future__ import annotations
@@ -18,62 +23,32 @@ import subprocess
 import threading
 import time
 from collections.abc import Callable
+from enum import Enum
 from typing import NamedTuple
 
-from . import config
-from .channel import ChannelError, DoneFrame, FailFrame, FrameReader, HelloFrame, PhaseFrame, ScanFrame
+from .channel import ChannelError, DoneFrame, FailFrame, FrameReader, HelloFrame
+from .limits import Limits
+from .protocol import Collector
 
-__all__ = [
-    "BAD_REPORT",
-    "DONE",
-    "EXITED",
-    "FAILED",
-    "FLOOD",
-    "SANDBOX_ERROR",
-    "SIGNALLED",
-    "TLE_CPU",
-    "TLE_WALL",
-    "Collector",
-    "Limits",
-    "Monitor",
-    "RunStatus",
-    "SandboxRun",
-]
+__all__ = ["Monitor", "RunStatus", "SandboxRun"]
 
 _READ_BYTES = 1 << 20
 
-# What the grader concluded from how the child ended.
-RunStatus = str  # one of the names below
-DONE, FAILED, TLE_CPU, TLE_WALL, FLOOD, BAD_REPORT, EXITED, SIGNALLED, SANDBOX_ERROR = (
-    "done",
-    "failed",
-    "tle_cpu",
-    "tle_wall",
-    "flood",
-    "bad_report",
-    "exited",
-    "signalled",
-    "sandbox_error",
-)
 
+class RunStatus(str, Enum):
+    """What the grader concluded from how the child ended, or why it stopped the child."""
 
-class Limits(NamedTuple):
-    """The limits of one run; ``cpu_s``/``wall_s`` of None mean the defaults for the case's size."""
-
-    cpu_s: float | None = None
-    wall_s: float | None = None
-    as_bytes: int = config.AS_LIMIT_BYTES
-    fsize_bytes: int = config.FILE_SIZE_LIMIT_BYTES
-    nproc: int = config.NPROC_LIMIT
-    nofile: int = config.NOFILE_LIMIT
-    output_kept: int = config.OUTPUT_KEPT_BYTES
-    output_kill: int = config.OUTPUT_KILL_BYTES
-
-    def cpu_for(self, scans: int) -> float:
-        return self.cpu_s if self.cpu_s is not None else config.default_cpu_limit(scans)
-
-    def wall_for(self, scans: int) -> float:
-        return self.wall_s if self.wall_s is not None else config.default_wall_limit(self.cpu_for(scans))
+    DONE = "done"  # the report reached its done frame
+    FAILED = "failed"  # the child reported the submission's error (a fail frame)
+    TLE_CPU = "tle_cpu"
+    TLE_WALL = "tle_wall"
+    FLOOD = "flood"  # too much output
+    BAD_REPORT = "bad_report"  # the private channel broke the protocol
+    EXITED = "exited"  # ended without a last frame, by an exit code
+    SIGNALLED = "signalled"  # killed by a signal that is not the CPU limit's
+    SANDBOX_ERROR = "sandbox_error"  # the sandbox itself failed, or the grader was interrupted
+    # Only a reason to stop the child: the grader was interrupted, which the run reports as SANDBOX_ERROR.
+    CANCELLED = "cancelled"
 
 
 class SandboxRun(NamedTuple):
@@ -94,56 +69,6 @@ class SandboxRun(NamedTuple):
     wall_limit_s: float
     isolation: dict[str, object] | None = None  # what held for this run (``grader.sandbox.isolation_record``)
     memory_limit_hit: bool = False  # the run's cgroup met its memory limit
-
-
-class Collector:
-    """The state machine of the report: hello, exactly ``scans`` scans in order, then done (or fail)."""
-
-    def __init__(self, nonce: str, scans: int, on_scan: Callable[[ScanFrame], None]) -> None:
-        self.nonce = nonce
-        self.scans = scans
-        self.on_scan = on_scan
-        self.hello: HelloFrame | None = None
-        self.done: DoneFrame | None = None
-        self.fail: FailFrame | None = None
-        self.count = 0
-        self.startup_error = ""
-        self.phase = "starting the sandbox"
-
-    def take(self, frame: object) -> None:
-        if self.done is not None or self.fail is not None:
-            raise ChannelError("a frame came after the run's last frame")
-        if self.hello is None:
-            if isinstance(frame, FailFrame):
-                self.fail = frame
-                return
-            if not isinstance(frame, HelloFrame):
-                raise ChannelError("the first frame is not the sandbox's hello")
-            if frame.nonce != self.nonce or frame.scans != self.scans:
-                self.startup_error = (
-                    f"the sandbox started on the wrong run ({frame.scans} scans, expected {self.scans})"
-                )
-            self.hello = frame
-            self.phase = "importing the submission"
-            return
-        if isinstance(frame, PhaseFrame):
-            if self.count:
-                raise ChannelError("a phase frame among the scans")
-            self.phase = frame.phase
-        elif isinstance(frame, ScanFrame):
-            if frame.index != self.count or self.count >= self.scans:
-                raise ChannelError(f"scan frame {frame.index} arrived where scan {self.count} was due")
-            self.on_scan(frame)
-            self.count += 1
-            self.phase = f"update_map on scan {self.count}" if self.count < self.scans else "inflate_map"
-        elif isinstance(frame, DoneFrame):
-            if frame.nonce != self.nonce or frame.scans != self.scans or self.count != self.scans:
-                raise ChannelError(f"the run ended after {self.count} of {self.scans} scans")
-            self.done = frame
-        elif isinstance(frame, FailFrame):
-            self.fail = frame
-        else:
-            raise ChannelError("a second hello frame")
 
 
 class Monitor:
@@ -169,7 +94,7 @@ class Monitor:
         self.reader = FrameReader(max_cells)
         self.output = bytearray()
         self.output_bytes = 0
-        self.killed_for = ""
+        self.killed_for: RunStatus | None = None
         self.bad_report = ""
         self.exit_status: int | None = None
         self.usage: object | None = None
@@ -196,8 +121,8 @@ class Monitor:
         """Wait for the child (already killed) and keep its exit status and resource usage."""
         self._reap_if_exited(blocking=True)
 
-    def _stop(self, reason: str) -> None:
-        if not self.killed_for:
+    def _stop(self, reason: RunStatus) -> None:
+        if self.killed_for is None:
             self.killed_for = reason
         self.kill_everything()
 
@@ -218,11 +143,11 @@ class Monitor:
                 now = time.monotonic()
                 if drain_until is not None and now > drain_until:
                     break
-                if now > deadline and not self.killed_for:
-                    self._stop(TLE_WALL)
+                if now > deadline and self.killed_for is None:
+                    self._stop(RunStatus.TLE_WALL)
                     drain_until = now + 2.0
-                if cancel is not None and cancel.is_set() and not self.killed_for:
-                    self._stop("cancelled")
+                if cancel is not None and cancel.is_set() and self.killed_for is None:
+                    self._stop(RunStatus.CANCELLED)
                     drain_until = now + 2.0
                 timeout = 0.5 if pidfd is not None else 0.05
                 for key, _ in selector.select(timeout):
@@ -256,7 +181,7 @@ class Monitor:
                 self.collector.take(frame)
         except ChannelError as error:
             self.bad_report = str(error)
-            self._stop(BAD_REPORT)
+            self._stop(RunStatus.BAD_REPORT)
             return
         if self.collector.done is not None or self.collector.fail is not None:
             # The last frame is in: nothing the process does from now on counts.
@@ -268,7 +193,7 @@ class Monitor:
             self.output += chunk[:room]
         self.output_bytes += len(chunk)
         if self.output_bytes > self.limits.output_kill:
-            self._stop(FLOOD)
+            self._stop(RunStatus.FLOOD)
 
     def conclude(self, cpu_limit: float, wall_limit: float, wall: float) -> SandboxRun:
         usage = self.usage
@@ -300,38 +225,56 @@ class Monitor:
             wall_limit,
         )
 
-    def _classify(self, code: int | None, cpu: float, cpu_limit: float, wall_limit: float) -> tuple[str, str, str]:
+    def _classify(
+        self, code: int | None, cpu: float, cpu_limit: float, wall_limit: float
+    ) -> tuple[RunStatus, str, str]:
         collector = self.collector
         phase = collector.phase
         if collector.startup_error:
-            return SANDBOX_ERROR, "starting the sandbox", collector.startup_error
-        if self.killed_for == TLE_WALL:
-            return TLE_WALL, phase, f"stopped after {wall_limit:g} s of wall time (CPU limit {cpu_limit:g} s)"
-        if self.killed_for == "cancelled":
-            return SANDBOX_ERROR, phase, "the grader was interrupted"
-        if self.killed_for == FLOOD:
-            return FLOOD, phase, f"printed more than {self.limits.output_kill / 2**20:g} MiB of output; stopped"
+            return RunStatus.SANDBOX_ERROR, "starting the sandbox", collector.startup_error
+        if self.killed_for is RunStatus.TLE_WALL:
+            return RunStatus.TLE_WALL, phase, f"stopped after {wall_limit:g} s of wall time (CPU limit {cpu_limit:g} s)"
+        if self.killed_for is RunStatus.CANCELLED:
+            return RunStatus.SANDBOX_ERROR, phase, "the grader was interrupted"
+        if self.killed_for is RunStatus.FLOOD:
+            return (
+                RunStatus.FLOOD,
+                phase,
+                f"printed more than {self.limits.output_kill / 2**20:g} MiB of output; stopped",
+            )
         if self.bad_report:
-            return BAD_REPORT, phase, f"the report on the grader's private channel was corrupted: {self.bad_report}"
+            return (
+                RunStatus.BAD_REPORT,
+                phase,
+                f"the report on the grader's private channel was corrupted: {self.bad_report}",
+            )
         if collector.done is not None:
-            return DONE, "", ""
+            return RunStatus.DONE, "", ""
         if collector.fail is not None:
             fail = collector.fail
             if collector.hello is None:
-                return SANDBOX_ERROR, fail.phase, fail.details
-            return FAILED, fail.phase, fail.details
+                return RunStatus.SANDBOX_ERROR, fail.phase, fail.details
+            return RunStatus.FAILED, fail.phase, fail.details
         start = collector.hello.cpu_start_s if collector.hello is not None else 0.0
         if code is not None and code < 0:
             number = -code
             if number == signal.SIGXCPU or (number == signal.SIGKILL and cpu >= start + cpu_limit - 0.05):
-                return TLE_CPU, phase, f"used more than {cpu_limit:g} s of CPU time"
+                return RunStatus.TLE_CPU, phase, f"used more than {cpu_limit:g} s of CPU time"
             try:
                 name = signal.Signals(number).name
             except ValueError:
                 name = str(number)
-            return SIGNALLED, phase, f"the process was killed by signal {name}"
+            return RunStatus.SIGNALLED, phase, f"the process was killed by signal {name}"
         if self.reader.pending:
-            return BAD_REPORT, phase, "the report on the grader's private channel stopped in the middle of a frame"
+            return (
+                RunStatus.BAD_REPORT,
+                phase,
+                "the report on the grader's private channel stopped in the middle of a frame",
+            )
         if collector.hello is None:
-            return SANDBOX_ERROR, phase, f"the sandbox exited with code {code} before it started the submission"
-        return EXITED, phase, f"the process exited with code {code} ({phase})"
+            return (
+                RunStatus.SANDBOX_ERROR,
+                phase,
+                f"the sandbox exited with code {code} before it started the submission",
+            )
+        return RunStatus.EXITED, phase, f"the process exited with code {code} ({phase})"

@@ -9,13 +9,18 @@ The JSON record of a submission (``schema`` 1; keys are only ever added)::
      "cases": [{"name": "stage_1", "hidden": false, "verdict": "WA",
                 "e": 10, "c": 0, "points": 10, "max_points": 11,
                 "checks": {"map": false, "updates": true, "inflated": true},
-                "time_s": 6.5, "wall_s": 6.6, "message": "...",
-                "details": ["..."], "output": "..."}]}
+                "time_s": 6.5, "cpu_s": 6.5, "wall_s": 6.6, "message": "...",
+                "details": ["map: ..."],
+                "details_by_check": {"occupied": [], "map": ["map: ..."], "updates": [], "inflated": []},
+                "output": "..."}]}
 
 ``verdict`` is one of AC WA RTE TLE MLE JE; a check is ``true``,
 ``false`` or ``null`` (not evaluated: the run did not reach the end, or a
-hidden case); ``time_s`` is CPU seconds. ``--json`` writes the record of
-one submission, or a list of records for several.
+hidden case); ``cpu_s`` is CPU seconds, and so is ``time_s``, its older
+name. ``details`` are the lines of what failed; ``details_by_check`` holds
+the same lines under the check each explains (``occupied`` for the E
+level). ``--json`` writes the record of one submission, or a list of
+records for several.
 
 The gradebook has one row per student: ``student``, one column of points
 per case, ``total``, ``max``, ``grade``.
@@ -35,7 +40,7 @@ from typing import Any
 
 from mapping_assignment.atomic_write import write_text_atomically
 
-from .results import CaseResult, SubmissionResult
+from .results import CaseResult, CheckName, Detail, SubmissionResult
 from .scoring import Checks
 from .verdict import Verdict
 
@@ -72,10 +77,12 @@ def _case_record(case: CaseResult) -> dict[str, Any]:
         "points": case.points,
         "max_points": case.max_points,
         "checks": case.checks._asdict(),
-        "time_s": case.time_s,
+        "time_s": case.cpu_s,  # for readers older than cpu_s
+        "cpu_s": case.cpu_s,
         "wall_s": case.wall_s,
         "message": case.message,
-        "details": list(case.details),
+        "details": list(case.detail_lines()),
+        "details_by_check": {name.value: list(case.check_lines(name)) for name in CheckName},
         "output": case.output,
     }
 
@@ -95,6 +102,17 @@ def record(result: SubmissionResult) -> dict[str, Any]:
     }
 
 
+def _details_from(data: dict[str, Any]) -> tuple[Detail, ...]:
+    """The details of a case's record, in the order of ``CheckName``.
+
+    ``KeyError`` for a record written before details were kept by check, and
+    ``ValueError`` for a check this grader lacks: that submission is regraded.
+    """
+    keyed = data["details_by_check"]
+    lines = {CheckName(name): texts for name, texts in keyed.items()}
+    return tuple(Detail(name, str(text)) for name in CheckName for text in lines.get(name, ()))
+
+
 def _case_from(data: dict[str, Any]) -> CaseResult:
     checks = data["checks"]
     return CaseResult(
@@ -106,10 +124,10 @@ def _case_from(data: dict[str, Any]) -> CaseResult:
         points=int(data["points"]),
         max_points=int(data["max_points"]),
         checks=Checks(checks["map"], checks["updates"], checks["inflated"]),
-        time_s=float(data["time_s"]),
+        cpu_s=float(data["cpu_s"]),
         wall_s=float(data["wall_s"]),
         message=str(data["message"]),
-        details=tuple(str(text) for text in data["details"]),
+        details=_details_from(data),
         output=str(data["output"]),
     )
 

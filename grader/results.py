@@ -3,11 +3,22 @@
 ``CaseResult`` carries what is shown and recorded (its text already
 follows the hidden-case policy); ``CaseMaps`` the maps behind a failed
 public case, for pictures, and is never written to a record.
+
+A case's details are ``Detail`` lines, each under the check it explains
+(``CheckName``), so a renderer picks a level's lines by key, never by
+reading the text:
+
+>>> from grader.scoring import Checks
+>>> details = (Detail(CheckName.OCCUPIED, "E: 3 cells"), Detail(CheckName.MAP, "map: 3 cells"))
+>>> case = CaseResult("room", False, Verdict.WA, 0, 0, 0, 11, Checks(False, True, True), 1.0, 1.0, "", details)
+>>> case.detail_lines("E"), case.detail_lines("C"), case.detail_lines()
+(('E: 3 cells',), ('map: 3 cells',), ('E: 3 cells', 'map: 3 cells'))
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from enum import Enum
+from typing import Literal, NamedTuple
 
 import numpy as np
 
@@ -15,7 +26,30 @@ from . import config
 from .scoring import Checks
 from .verdict import Verdict
 
-__all__ = ["CaseMaps", "CaseResult", "SubmissionResult"]
+__all__ = ["CaseMaps", "CaseResult", "CheckName", "Detail", "Level", "SubmissionResult"]
+
+Level = Literal["E", "C"]
+
+
+class CheckName(str, Enum):
+    """What a case is checked for: the E level's occupied cells, then the C level's three checks (``Checks``)."""
+
+    OCCUPIED = "occupied"
+    MAP = "map"
+    UPDATES = "updates"
+    INFLATED = "inflated"
+
+    @property
+    def level(self) -> Level:
+        """The level whose points the check decides."""
+        return "E" if self is CheckName.OCCUPIED else "C"
+
+
+class Detail(NamedTuple):
+    """One line explaining why ``check`` failed."""
+
+    check: CheckName
+    text: str
 
 
 class CaseMaps(NamedTuple):
@@ -34,13 +68,21 @@ class CaseResult(NamedTuple):
     points: int
     max_points: int
     checks: Checks
-    time_s: float  # CPU seconds of the run, as the kernel counted them
+    cpu_s: float  # CPU seconds of the run, as the kernel counted them
     wall_s: float
     message: str  # one line, or a traceback
-    details: tuple[str, ...] = ()  # what failed and where (public cases)
+    details: tuple[Detail, ...] = ()  # what failed and where (public cases), in the order of ``CheckName``
     output: str = ""  # what the submission printed, cut (public cases)
     maps: CaseMaps | None = None
     isolation: dict[str, object] | None = None  # what the sandbox reported; not part of the record
+
+    def detail_lines(self, level: Level | None = None) -> tuple[str, ...]:
+        """The text of the details, or of those about ``level``'s checks."""
+        return tuple(detail.text for detail in self.details if level is None or detail.check.level == level)
+
+    def check_lines(self, check: CheckName) -> tuple[str, ...]:
+        """The text of the details about ``check``."""
+        return tuple(detail.text for detail in self.details if detail.check is check)
 
 
 class SubmissionResult(NamedTuple):

@@ -69,7 +69,9 @@ from . import config, uid_sandbox
 from .cgroup import RunCgroup
 from .channel import ScanFrame
 from .jail import JAIL_KIT, JAIL_SITE, JAIL_UID, JAIL_WORKDIR, SandboxMode, jail_argv, processes_in_pid_namespace
-from .monitor import Collector, Limits, Monitor, SandboxRun
+from .limits import Limits
+from .monitor import Monitor, SandboxRun
+from .protocol import Collector
 
 __all__ = [
     "PACKAGE_ROOT",

@@ -27,7 +27,8 @@ from mapping_assignment.case import load_case
 from . import config
 from .batch import secret_paths_for
 from .jail import SandboxMode, processes_in_pid_namespace
-from .monitor import Limits, SandboxRun
+from .limits import Limits
+from .monitor import SandboxRun
 from .sandbox import PACKAGE_ROOT, SandboxError, SubmissionFiles, refuse_readable_secrets, run_in_sandbox
 from .sandbox_probes import (
     DISK_PROBE,

@@ -36,6 +36,7 @@ from typing import Any, NamedTuple
 
 import grader
 from grader.batch import secret_paths_for
+from grader.cgroup import available_cores
 from grader.feedback import format_submission
 from grader.gradescope_results import failure_results, submission_results
 from grader.grading import GradeSettings
@@ -45,7 +46,7 @@ from grader.submissions import MAIN_NAME, Submission, find_submissions
 from grader.suite import GradingCase, find_case_paths, load_cases
 from mapping_assignment.atomic_write import write_text_atomically
 
-from .deadline import available_cores, grade_within
+from .deadline import grade_within
 
 __all__ = [
     "DEFAULT_ROOT",

@@ -10,74 +10,27 @@ score 0 as out of time, and results.json is still written in time.
 
 from __future__ import annotations
 
-import os
 import threading
 from collections.abc import Sequence
 from concurrent.futures import Future, ThreadPoolExecutor, wait
-from pathlib import Path
 
-from grader import config
 from grader.batch import rerun_key
-from grader.grading import GradeSettings, grade_case
+from grader.grading import GradeSettings, case_result, grade_case
 from grader.results import CaseResult, SubmissionResult
-from grader.scoring import Checks
 from grader.submissions import Submission
 from grader.suite import GradingCase
 from grader.verdict import Verdict
 
-__all__ = ["available_cores", "grade_within", "out_of_time"]
-
-_CGROUP_V2_CPU = Path("/sys/fs/cgroup/cpu.max")
-_CGROUP_V1_QUOTA = Path("/sys/fs/cgroup/cpu/cpu.cfs_quota_us")
-_CGROUP_V1_PERIOD = Path("/sys/fs/cgroup/cpu/cpu.cfs_period_us")
-
-
-def _cgroup_cpus() -> float | None:
-    """The CPUs the container's cgroup quota allows, or None when there is no quota."""
-    try:
-        if _CGROUP_V2_CPU.is_file():
-            quota, period = _CGROUP_V2_CPU.read_text().split()[:2]
-            return None if quota == "max" else int(quota) / int(period)
-        if _CGROUP_V1_QUOTA.is_file() and _CGROUP_V1_PERIOD.is_file():
-            quota_us = int(_CGROUP_V1_QUOTA.read_text())
-            return None if quota_us <= 0 else quota_us / int(_CGROUP_V1_PERIOD.read_text())
-    except (OSError, ValueError):
-        return None
-    return None
-
-
-def available_cores() -> int:
-    """The cores this process may use: the affinity mask, capped by a container's CPU quota.
-
-    A container sees every core of its host in its affinity mask; running
-    that many sandboxes on a one-CPU quota would make each run wait and
-    fail its wall-time limit.
-    """
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-    quota = _cgroup_cpus()
-    if quota is not None:
-        cores = min(cores, max(1, int(quota + 0.5)))
-    return max(1, cores)
+__all__ = ["grade_within", "out_of_time"]
 
 
 def out_of_time(case: GradingCase, budget_s: float) -> CaseResult:
     """The result of a case that had not finished when the time budget ran out."""
-    return CaseResult(
-        name=case.name,
-        hidden=case.hidden,
-        verdict=Verdict.TLE,
-        e=0,
-        c=0,
-        points=0,
-        max_points=config.POINTS_PER_CASE,
-        checks=Checks(None, None, None),
-        time_s=0.0,
-        wall_s=0.0,
-        message=(
-            f"not finished when the autograder's {budget_s:g} s for all cases ran out; "
-            "the earlier cases took too long: make update_map faster"
-        ),
+    message = (
+        f"not finished when the autograder's {budget_s:g} s for all cases ran out; "
+        "the earlier cases took too long: make update_map faster"
     )
+    return case_result(case, Verdict.TLE, message)
 
 
 def grade_within(

@@ -29,7 +29,9 @@ from grader.channel import (
     encode_scan,
 )
 from grader.expected import Expected
-from grader.monitor import BAD_REPORT, Collector, Limits, Monitor
+from grader.limits import Limits
+from grader.monitor import Monitor, RunStatus
+from grader.protocol import Collector
 from grader.scoring import ScanChecker, score_maps
 from grader.verdict import Verdict
 
@@ -283,7 +285,7 @@ def test_a_hostile_report_is_the_submissions_rte_on_one_line(hostile: bytes, rea
         os.close(read_end)
         assert process.stdout is not None
         process.stdout.close()
-    assert run.status == BAD_REPORT and reason in run.details and "\n" not in run.details
+    assert run.status is RunStatus.BAD_REPORT and reason in run.details and "\n" not in run.details
     from grader.grading import _failure_verdict  # here: the sandbox modules it imports are not needed above
 
     verdict, message = _failure_verdict(run, Limits())

@@ -68,8 +68,8 @@ GRADER = [
         f"{name}.py"
         for name in (
             "cli config scoring channel child child_limits sandbox jail cgroup uid_sandbox sandbox_check "
-            "sandbox_probes monitor feedback report results suite submissions grading batch verdict expected "
-            "gradescope_results child_pool"
+            "sandbox_probes limits protocol monitor feedback report results suite submissions grading batch verdict "
+            "expected gradescope_results child_pool"
         ).split()
     ),
 ]

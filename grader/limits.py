@@ -1,0 +1,38 @@
+"""The limits of one run, as the grader is told them.
+
+The child sets the CPU, memory, file-size, process and file limits on
+itself (``grader.child_limits``, from the settings the sandbox sends it);
+the grader's side enforces the wall time and the amount of output
+(``grader.monitor``). A CPU or wall limit of None scales with the case's
+number of scans (``grader.config``).
+
+>>> Limits(cpu_s=2.0).cpu_for(500), Limits(cpu_s=2.0, wall_s=9.0).wall_for(500)
+(2.0, 9.0)
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+from . import config
+
+__all__ = ["Limits"]
+
+
+class Limits(NamedTuple):
+    """The limits of one run; ``cpu_s``/``wall_s`` of None mean the defaults for the case's size."""
+
+    cpu_s: float | None = None
+    wall_s: float | None = None
+    as_bytes: int = config.AS_LIMIT_BYTES
+    fsize_bytes: int = config.FILE_SIZE_LIMIT_BYTES
+    nproc: int = config.NPROC_LIMIT
+    nofile: int = config.NOFILE_LIMIT
+    output_kept: int = config.OUTPUT_KEPT_BYTES
+    output_kill: int = config.OUTPUT_KILL_BYTES
+
+    def cpu_for(self, scans: int) -> float:
+        return self.cpu_s if self.cpu_s is not None else config.default_cpu_limit(scans)
+
+    def wall_for(self, scans: int) -> float:
+        return self.wall_s if self.wall_s is not None else config.default_wall_limit(self.cpu_for(scans))

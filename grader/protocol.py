@@ -1,0 +1,68 @@
+"""The order of the frames a sandboxed child reports on its private channel, checked frame by frame.
+
+A run reports a hello (naming its nonce and number of scans), then phase
+frames while it loads the submission, then exactly one scan frame per scan
+in order, then done; a fail frame may end it anywhere. ``Collector`` keeps
+what arrived and where the run is (its ``phase``, for the verdict's text),
+and raises ``ChannelError`` at the first frame out of order. Decoding the
+bytes into frames is ``grader.channel``'s job; watching the process is
+``grader.monitor``'s.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from .channel import ChannelError, DoneFrame, FailFrame, HelloFrame, PhaseFrame, ScanFrame
+
+__all__ = ["Collector"]
+
+
+class Collector:
+    """The state machine of the report: hello, exactly ``scans`` scans in order, then done (or fail)."""
+
+    def __init__(self, nonce: str, scans: int, on_scan: Callable[[ScanFrame], None]) -> None:
+        self.nonce = nonce
+        self.scans = scans
+        self.on_scan = on_scan
+        self.hello: HelloFrame | None = None
+        self.done: DoneFrame | None = None
+        self.fail: FailFrame | None = None
+        self.count = 0
+        self.startup_error = ""
+        self.phase = "starting the sandbox"
+
+    def take(self, frame: object) -> None:
+        if self.done is not None or self.fail is not None:
+            raise ChannelError("a frame came after the run's last frame")
+        if self.hello is None:
+            if isinstance(frame, FailFrame):
+                self.fail = frame
+                return
+            if not isinstance(frame, HelloFrame):
+                raise ChannelError("the first frame is not the sandbox's hello")
+            if frame.nonce != self.nonce or frame.scans != self.scans:
+                self.startup_error = (
+                    f"the sandbox started on the wrong run ({frame.scans} scans, expected {self.scans})"
+                )
+            self.hello = frame
+            self.phase = "importing the submission"
+            return
+        if isinstance(frame, PhaseFrame):
+            if self.count:
+                raise ChannelError("a phase frame among the scans")
+            self.phase = frame.phase
+        elif isinstance(frame, ScanFrame):
+            if frame.index != self.count or self.count >= self.scans:
+                raise ChannelError(f"scan frame {frame.index} arrived where scan {self.count} was due")
+            self.on_scan(frame)
+            self.count += 1
+            self.phase = f"update_map on scan {self.count}" if self.count < self.scans else "inflate_map"
+        elif isinstance(frame, DoneFrame):
+            if frame.nonce != self.nonce or frame.scans != self.scans or self.count != self.scans:
+                raise ChannelError(f"the run ended after {self.count} of {self.scans} scans")
+            self.done = frame
+        elif isinstance(frame, FailFrame):
+            self.fail = frame
+        else:
+            raise ChannelError("a second hello frame")
