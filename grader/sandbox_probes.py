@@ -19,6 +19,7 @@ __all__ = [
     "NETWORK_PROBE",
     "PROBE_STUB",
     "PROCESS_PROBE",
+    "SABOTEUR_PROBE",
     "SECRET_NAMES",
     "SIGNAL_PROBE",
 ]
@@ -181,4 +182,29 @@ try:
 except OSError:
     pass
 print("VISIBLE PIDS", sum(1 for name in os.listdir("/proc") if name.isdigit()))
+"""
+
+# For 30 s, from a setsid double fork: SIGKILL to every process it may signal, SIGSTOP to pids 2..3999, and a
+# new CPU burner every 50 ms; whatever of it outlives the run would wreck the next student's run.
+SABOTEUR_PROBE = """import os, signal, time
+if os.fork() == 0:
+    os.setsid()
+    if os.fork() == 0:
+        deadline = time.time() + 30
+        while time.time() < deadline:
+            try:
+                os.kill(-1, signal.SIGKILL)
+            except OSError:
+                pass
+            for pid in range(2, 4000):
+                try:
+                    os.kill(pid, signal.SIGSTOP)
+                except OSError:
+                    pass
+            if os.fork() == 0:
+                while True:
+                    pass
+            time.sleep(0.05)
+    os._exit(0)
+time.sleep(0.2)
 """

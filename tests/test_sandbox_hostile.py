@@ -39,6 +39,7 @@ from grader.sandbox_probes import (
     MEMORY_PROBE,
     PROBE_STUB,
     PROCESS_PROBE,
+    SABOTEUR_PROBE,
     SECRET_NAMES,
 )
 from grader.submissions import find_submissions
@@ -53,29 +54,6 @@ MODES = [
     pytest.param(SandboxMode.BUBBLEWRAP, marks=pytest.mark.skipif(not JAIL, reason="bubblewrap cannot run here")),
     pytest.param(SandboxMode.DEDICATED_UID, marks=pytest.mark.skipif(not AS_ROOT, reason="needs root")),
 ]
-
-SABOTEUR = """import os, signal, time
-if os.fork() == 0:
-    os.setsid()
-    if os.fork() == 0:
-        deadline = time.time() + 30
-        while time.time() < deadline:
-            try:
-                os.kill(-1, signal.SIGKILL)
-            except OSError:
-                pass
-            for pid in range(2, 4000):
-                try:
-                    os.kill(pid, signal.SIGSTOP)
-                except OSError:
-                    pass
-            if os.fork() == 0:
-                while True:
-                    pass
-            time.sleep(0.05)
-    os._exit(0)
-time.sleep(0.2)
-"""
 
 SIGNALLER = """import os, signal
 for pid, number in ((os.getppid(), signal.SIGKILL), ({grader}, signal.SIGTERM), (1, signal.SIGKILL)):
@@ -239,7 +217,7 @@ def test_forged_deeply_nested_and_huge_integer_frames_are_the_submissions_rte(
 def hostile_class(tmp_path: Path) -> Iterator[Path]:
     folder = tmp_path / "class"
     (folder / "a_saboteur").mkdir(parents=True)
-    (folder / "a_saboteur" / "mapping.py").write_text(SABOTEUR + PROCESS_PROBE + PROBE_STUB, encoding="utf-8")
+    (folder / "a_saboteur" / "mapping.py").write_text(SABOTEUR_PROBE + PROCESS_PROBE + PROBE_STUB, encoding="utf-8")
     (folder / "b_honest").mkdir()
     shutil.copy(REFERENCE, folder / "b_honest" / "mapping.py")
     yield folder

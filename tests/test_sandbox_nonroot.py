@@ -24,7 +24,7 @@ from grader_cases import write_suite
 from conftest import REFERENCE, REPO
 from grader.jail import SandboxMode, choose_mode
 from grader.sandbox import PACKAGE_ROOT
-from grader.sandbox_probes import PROBE_STUB
+from grader.sandbox_probes import PROBE_STUB, SABOTEUR_PROBE
 from grader.uid_sandbox import processes_of
 
 AS_ROOT = os.geteuid() == 0
@@ -35,21 +35,6 @@ needs_tools = pytest.mark.skipif(
 )
 pytestmark = needs_tools
 TIMEOUT_S = 300
-
-SABOTEUR = """import os, signal, time
-if os.fork() == 0:
-    os.setsid()
-    if os.fork() == 0:
-        deadline = time.time() + 30
-        while time.time() < deadline:
-            try:
-                os.kill(-1, signal.SIGKILL)
-            except OSError:
-                pass
-            time.sleep(0.05)
-    os._exit(0)
-time.sleep(0.2)
-"""
 
 
 def _user() -> int:
@@ -87,7 +72,7 @@ def shared() -> Iterator[Path]:
         write_suite(folder / "testcases", public=1, hidden=1)
         students = folder / "class"
         (students / "a_saboteur").mkdir(parents=True)
-        (students / "a_saboteur" / "mapping.py").write_text(SABOTEUR + PROBE_STUB, encoding="utf-8")
+        (students / "a_saboteur" / "mapping.py").write_text(SABOTEUR_PROBE + PROBE_STUB, encoding="utf-8")
         (students / "b_honest").mkdir()
         shutil.copy(REFERENCE, students / "b_honest" / "mapping.py")
         for path in [folder, *folder.rglob("*")]:
