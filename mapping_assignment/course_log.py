@@ -6,17 +6,21 @@ A line reads::
     angle_min, angle_max, angle_increment, time_increment, scan_time,
     range_min, range_max, [r0 r1 ... rn], [i0 i1 ... in]
 
-(on one line; the intensities list is optional). Ranges may be ``inf`` or
-``nan``. ``parse_log_text`` converts all lines with a few numpy calls and
-only walks a line field by field to explain what is wrong with it.
+(on one line; the intensities list is optional). Every field and every
+list item is one token, with any whitespace around it; ranges may be ``inf``
+or ``nan``. A number is what numpy's text reader (``np.fromstring``) reads
+as one: ``1_0``, which Python's ``float`` would read, is not one.
+
+``parse_log_text`` reads a log line by line, each line from left to right,
+and stops at the first field that is wrong with an error that names the
+file, the line and the field.
 """
 
 from __future__ import annotations
 
 import math
 import os
-import re
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import NamedTuple
 
@@ -27,6 +31,7 @@ from .atomic_write import write_text_atomically
 __all__ = [
     "ODOM_FIELDS",
     "SCAN_FIELDS",
+    "SCAN_VALUE_FIELDS",
     "LogFormatError",
     "ScanRecord",
     "format_float",
@@ -35,34 +40,6 @@ __all__ = [
     "parse_log_text",
     "write_log",
 ]
-
-ODOM_FIELDS = ("seq", "stamp", "frame", "px", "py", "pz", "qx", "qy", "qz", "qw")
-SCAN_FIELDS = (
-    "seq",
-    "stamp",
-    "frame",
-    "angle_min",
-    "angle_max",
-    "angle_increment",
-    "time_increment",
-    "scan_time",
-    "range_min",
-    "range_max",
-)
-_FLOATS_PER_LINE = 14  # the seven odometry and seven scan numbers of a line
-
-# One token per field: a missing or doubled field fails the match, so no
-# number can slide into a neighbouring field or line.
-_FIELD = r"\s*[^\s,;\[\]]+\s*"
-_INT = r"\s*([+-]?\d+)\s*"
-_FRAME = r"\s*([^\s,;\[\]]+)\s*"
-_SEVEN = rf"({_FIELD}(?:,{_FIELD}){{6}})"
-_LINE = re.compile(
-    rf"{_INT},{_INT},{_FRAME},{_SEVEN};"  # odometry: seq, stamp, frame, pose
-    rf"{_INT},{_INT},{_FRAME},{_SEVEN},"  # scan: seq, stamp, frame, seven numbers
-    r"\s*\[([^;\[\]]*)\]"  # ranges
-    r"(?:\s*,\s*\[([^;\[\]]*)\])?\s*"  # intensities, optional
-)
 
 
 class LogFormatError(ValueError):
@@ -94,17 +71,27 @@ class ScanRecord(NamedTuple):
     ranges: np.ndarray
     intensities: np.ndarray
 
-    def scan_values(self) -> tuple[float, float, float, float, float, float, float]:
-        """The scan's seven numbers, angle_min to range_max, in the log's (and LaserScan's) order."""
-        return (
-            self.angle_min,
-            self.angle_max,
-            self.angle_increment,
-            self.time_increment,
-            self.scan_time,
-            self.range_min,
-            self.range_max,
-        )
+    def scan_values(self) -> tuple[float, ...]:
+        """The scan's seven numbers (``SCAN_VALUE_FIELDS``), in the log's (and LaserScan's) order."""
+        return tuple(getattr(self, name) for name in SCAN_VALUE_FIELDS)
+
+
+# The scan's seven numbers, angle_min to range_max: the fields of ScanRecord
+# between the scan's frame and its ranges. The simulator's and the bag tools'
+# scan types take their fields from this list too.
+SCAN_VALUE_FIELDS: tuple[str, ...] = ScanRecord._fields[9:16]
+# The fields of a line, as its error messages name them.
+ODOM_FIELDS = ("seq", "stamp", "frame", "px", "py", "pz", "qx", "qy", "qz", "qw")
+SCAN_FIELDS = ("seq", "stamp", "frame", *SCAN_VALUE_FIELDS)
+
+
+# From numpy 2.3 on, np.fromstring raises at a token it cannot read; before, it
+# warns and returns the numbers before that token.
+_READER_RAISES = np.lib.NumpyVersion(np.__version__) >= "2.3.0"
+
+
+class _LineError(Exception):
+    """What is wrong with one line; ``parse_log_text`` adds the file and the line number."""
 
 
 def parse_log(path: str | os.PathLike[str]) -> list[ScanRecord]:
@@ -129,146 +116,181 @@ def parse_log_text(text: str, source: str = "<log>") -> list[ScanRecord]:
     ...
     mapping_assignment.course_log.LogFormatError: <log>:1: missing ';' between the odometry and the scan
     """
-    numbered = [(n, line) for n, line in enumerate(text.splitlines(), start=1) if line.strip()]
-    matches = []
-    for number, line in numbered:
-        match = _LINE.fullmatch(line)
-        if match is None:
-            problem = _diagnose(line) or "not a line of the course's log format"
-            raise LogFormatError(f"{source}:{number}: {problem}")
-        matches.append(match)
-    if not matches:
-        return []
-    try:
-        return _convert(numbered, matches)
-    except (ValueError, OverflowError):
-        # Some field of some line is not a number: find the first and name it.
-        for number, line in numbered:
-            problem = _diagnose(line)
-            if problem:
-                raise LogFormatError(f"{source}:{number}: {problem}") from None
-        raise
-
-
-def _convert(numbered: list[tuple[int, str]], matches: list[re.Match[str]]) -> list[ScanRecord]:
-    count = len(matches)
-    floats_text = " ".join(m.group(4) + "," + m.group(8) for m in matches).replace(",", " ")
-    floats = _numbers(floats_text, count * _FLOATS_PER_LINE).reshape(count, _FLOATS_PER_LINE).tolist()
-    ranges_text = [m.group(9) for m in matches]
-    counts = [len(r.split()) for r in ranges_text]
-    all_ranges = _numbers(" ".join(ranges_text), sum(counts))
-    ranges = np.split(all_ranges, np.cumsum(counts)[:-1])
     records = []
-    for (number, _), match, values, beams in zip(numbered, matches, floats, ranges, strict=True):
-        odom_frame, scan_frame = match.group(3), match.group(7)
-        intensities_text = match.group(10) or ""
-        intensities = _numbers(intensities_text, len(intensities_text.split()))
-        records.append(
-            ScanRecord(
-                number,
-                int(match.group(1)),
-                int(match.group(2)),
-                odom_frame,
-                (values[0], values[1], values[2]),
-                (values[3], values[4], values[5], values[6]),
-                int(match.group(5)),
-                int(match.group(6)),
-                scan_frame,
-                *values[7:14],
-                beams,
-                intensities,
-            )
-        )
+    for number, line in enumerate(text.splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            records.append(_parse_line(line, number))
+        except _LineError as problem:
+            raise LogFormatError(f"{source}:{number}: {problem}") from None
     return records
 
 
-def _numbers(text: str, count: int) -> np.ndarray:
-    """The ``count`` whitespace-separated numbers of ``text``; ``ValueError`` if they are not."""
+def _parse_line(line: str, number: int) -> ScanRecord:
+    """The record of one line, numbered ``number``; raises ``_LineError`` at its first field that is wrong."""
+    semicolon = line.find(";")
+    if semicolon < 0 or line.find(";", semicolon + 1) >= 0:
+        raise _LineError(_semicolon_problem(line.count(";")))
+
+    odom = line[:semicolon].split(",")
+    if len(odom) != len(ODOM_FIELDS):
+        raise _LineError(f"odometry has {len(odom)} fields, expected {len(ODOM_FIELDS)} ({', '.join(ODOM_FIELDS)})")
+    odom_seq = _whole_number("odometry", "seq", odom[0])
+    odom_stamp = _whole_number("odometry", "stamp", odom[1])
+    odom_frame = _frame("odometry", odom[2])
+    pose = _field_numbers("odometry", ODOM_FIELDS[3:], odom[3:])
+
+    opening = line.find("[", semicolon)
+    if opening < 0 or line.find("]", semicolon, opening) >= 0:
+        raise _LineError("missing '[' before the scan's ranges")
+    # The scan's fields end with a comma before the '[', so the last part is blank.
+    scan = line[semicolon + 1 : opening].split(",")
+    if scan[-1].strip() or len(scan) - 1 != len(SCAN_FIELDS):
+        raise _LineError(_scan_fields_problem(scan))
+    scan_seq = _whole_number("scan", "seq", scan[0])
+    scan_stamp = _whole_number("scan", "stamp", scan[1])
+    scan_frame = _frame("scan", scan[2])
+    scan_values = _field_numbers("scan", SCAN_VALUE_FIELDS, scan[3:-1])
+
+    closing = line.find("]", opening)
+    if closing < 0:
+        raise _LineError("unclosed '[' in the scan's ranges")
+    ranges = _list_numbers("range", "ranges", line[opening + 1 : closing])
+    intensities = _intensities(line[closing + 1 :])
+    return ScanRecord(
+        number,
+        odom_seq,
+        odom_stamp,
+        odom_frame,
+        (pose[0], pose[1], pose[2]),
+        (pose[3], pose[4], pose[5], pose[6]),
+        scan_seq,
+        scan_stamp,
+        scan_frame,
+        *scan_values,
+        ranges,
+        intensities,
+    )
+
+
+def _semicolon_problem(count: int) -> str:
     if count == 0:
+        return "missing ';' between the odometry and the scan"
+    return f"{count} ';' on one line, expected 1 between the odometry and the scan"
+
+
+def _scan_fields_problem(scan: list[str]) -> str:
+    found = len(scan) if scan[-1].strip() else len(scan) - 1
+    return f"scan has {found} fields before the ranges, expected {len(SCAN_FIELDS)} ({', '.join(SCAN_FIELDS)})"
+
+
+def _whole_number(part: str, name: str, field: str) -> int:
+    text = field.strip()
+    # int() reads what the format allows (a sign and decimal digits) and also "1_000", which it does not.
+    if "_" not in text:
+        try:
+            return int(text)
+        except ValueError:
+            pass
+    raise _LineError(f"{part} field {name!r} is not a whole number: {text!r}")
+
+
+def _frame(part: str, field: str) -> str:
+    text = field.strip()
+    if not text:
+        raise _LineError(f"{part} field 'frame' is empty")
+    if len(text.split()) > 1:
+        raise _LineError(f"{part} field 'frame' has a space in it: {text!r}")
+    if "[" in text or "]" in text:
+        raise _LineError(f"{part} field 'frame' has a bracket in it: {text!r}")
+    return text
+
+
+def _field_numbers(part: str, names: Sequence[str], fields: Sequence[str]) -> list[float]:
+    """The numbers of ``fields``, one per field; else the first field that is not one number."""
+    text = ",".join(fields)
+    if text.isascii() and "n" not in text and "N" not in text and "_" not in text:
+        # No inf or nan (each spelling has an n), no '_': here numpy's reader passes each field to
+        # PyOS_string_to_double, as float() does, so float() reads the same numbers, only faster.
+        try:
+            return list(map(float, fields))
+        except ValueError:
+            pass
+    # Stripped and joined by commas, each field reads as one number or the read fails: an empty
+    # field leaves two commas together, which numpy refuses, or a trailing one, a number short.
+    values = _read_numbers(",".join(map(str.strip, fields)), ",", len(fields))
+    if values is not None:
+        return values.tolist()
+    for name, field in zip(names, fields, strict=True):
+        if not _is_number(field.strip()):
+            raise _LineError(f"{part} field {name!r} is not a number: {field.strip()!r}")
+    raise _LineError(f"{part} fields {names[0]} to {names[-1]} do not read as {len(names)} numbers")
+
+
+def _intensities(rest: str) -> np.ndarray:
+    """The optional intensities list in ``rest``, the text after the ranges' ``]``: ``, [i0 i1 ...]``."""
+    comma, opening, after = rest.partition("[")
+    if comma.strip() != "," or not opening:
+        return _no_intensities(rest)
+    inside, closing, tail = after.partition("]")
+    if not closing:
+        raise _LineError("unclosed '[' in the scan's intensities")
+    if tail.strip():
+        raise _LineError(f"unexpected text after the intensities: {tail.strip()[:20]!r}")
+    return _list_numbers("intensity", "intensities", inside)
+
+
+def _no_intensities(rest: str) -> np.ndarray:
+    """No intensities if ``rest`` is blank; else what is wrong with what follows the ranges."""
+    rest = rest.strip()
+    if not rest:
+        return np.empty(0)
+    if not rest.startswith(","):
+        raise _LineError(f"unexpected text after the ranges: {rest[:20]!r}")
+    raise _LineError(f"expected '[' to open the intensities, found {rest[1:].lstrip()[:20]!r}")
+
+
+def _list_numbers(name: str, plural: str, text: str) -> np.ndarray:
+    """The numbers of one of the scan's lists; else the first of its tokens that is not a number."""
+    if not text.strip():
         # np.fromstring reads a blank string as [-1.0].
         return np.empty(0)
-    values = np.fromstring(text, sep=" ")
-    if values.size != count:
-        raise ValueError(f"expected {count} numbers, read {values.size}")
+    values = _read_numbers(text, " ")
+    if values is not None:
+        return values
+    tokens = text.split()
+    for index, token in enumerate(tokens):
+        if not _is_number(token):
+            raise _LineError(f"{name} {index} is not a number: {token!r}")
+    # Each token is a number: they are parted by a space numpy's reader does not know (e.g. a no-break space).
+    values = _read_numbers(" ".join(tokens), " ", len(tokens))
+    if values is None:
+        raise _LineError(f"the scan's {plural} do not read as {len(tokens)} numbers")
     return values
 
 
-def _is_number(token: str) -> bool:
-    """Whether the conversion above reads ``token`` as one number (float() accepts more, e.g. 1_0)."""
-    if not token.strip():
-        return False
+def _read_numbers(text: str, sep: str, count: int | None = None) -> np.ndarray | None:
+    """The numbers of ``text`` parted by ``sep`` and spaces, if there are ``count`` (None: any) and nothing else."""
+    if _READER_RAISES:
+        try:
+            values = np.fromstring(text, sep=sep)
+        except ValueError:
+            return None
+        return values if count is None or values.size == count else None
+    # This reader stops without raising where it cannot read, so a 0 put after the text's tokens
+    # is read only if all of them were.
+    tokens = len(text.split()) if count is None else count
     try:
-        return np.fromstring(token, sep=" ").size == 1
-    except ValueError:
-        return False
+        values = np.fromstring(f"{text}{sep}0", sep=sep)
+    except (ValueError, DeprecationWarning):  # the warning is an error where warnings are errors
+        return None
+    return values[:-1] if values.size == tokens + 1 else None
 
 
-def _diagnose(line: str) -> str:
-    """Say what is wrong with one line, or ``""`` if nothing is."""
-    if line.count(";") == 0:
-        return "missing ';' between the odometry and the scan"
-    if line.count(";") > 1:
-        return f"{line.count(';')} ';' on one line, expected 1 between the odometry and the scan"
-    odom_text, scan_text = line.split(";")
-    odom = odom_text.split(",")
-    if len(odom) != len(ODOM_FIELDS):
-        return f"odometry has {len(odom)} fields, expected {len(ODOM_FIELDS)} ({', '.join(ODOM_FIELDS)})"
-    problem = _check_fields("odometry", ODOM_FIELDS, odom)
-    if problem:
-        return problem
-    head, bracket, lists = scan_text.partition("[")
-    if not bracket or "]" in head:
-        return "missing '[' before the scan's ranges"
-    scan = head.split(",")
-    if scan[-1].strip() or len(scan) - 1 != len(SCAN_FIELDS):
-        found = len(scan) - 1 if not scan[-1].strip() else len(scan)
-        return f"scan has {found} fields before the ranges, expected {len(SCAN_FIELDS)} ({', '.join(SCAN_FIELDS)})"
-    problem = _check_fields("scan", SCAN_FIELDS, scan[:-1])
-    if problem:
-        return problem
-    ranges, closed, rest = lists.partition("]")
-    if not closed:
-        return "unclosed '[' in the scan's ranges"
-    problem = _check_list("range", ranges)
-    if problem:
-        return problem
-    rest = rest.strip()
-    if not rest:
-        return ""
-    if not rest.startswith(","):
-        return f"unexpected text after the ranges: {rest[:20]!r}"
-    rest = rest[1:].strip()
-    if not rest.startswith("["):
-        return f"expected '[' to open the intensities, found {rest[:20]!r}"
-    intensities, closed, tail = rest[1:].partition("]")
-    if not closed:
-        return "unclosed '[' in the scan's intensities"
-    if tail.strip():
-        return f"unexpected text after the intensities: {tail.strip()[:20]!r}"
-    return _check_list("intensity", intensities)
-
-
-def _check_fields(part: str, names: tuple[str, ...], values: list[str]) -> str:
-    for name, value in zip(names, values, strict=True):
-        text = value.strip()
-        if name == "frame":
-            if not text:
-                return f"{part} field 'frame' is empty"
-            if len(text.split()) > 1:
-                return f"{part} field 'frame' has a space in it: {text!r}"
-        elif name in ("seq", "stamp"):
-            if not re.fullmatch(r"[+-]?\d+", text):
-                return f"{part} field {name!r} is not a whole number: {text!r}"
-        elif not _is_number(text):
-            return f"{part} field {name!r} is not a number: {text!r}"
-    return ""
-
-
-def _check_list(name: str, text: str) -> str:
-    for index, token in enumerate(text.split()):
-        if not _is_number(token):
-            return f"{name} {index} is not a number: {token!r}"
-    return ""
+def _is_number(text: str) -> bool:
+    """Whether numpy's reader reads ``text`` as exactly one number."""
+    return len(text.split()) == 1 and _read_numbers(text, " ", 1) is not None
 
 
 def format_float(value: float) -> str:

@@ -28,6 +28,7 @@ from rosbags.rosbag2 import Writer as Ros2Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
+from mapping_assignment.course_log import SCAN_VALUE_FIELDS
 from scripts.bag_errors import BagError, BagProblem
 from scripts.recording import OdomSample, Recording, ScanSample
 
@@ -220,13 +221,7 @@ class _MessageBuilder:
     def laser_scan(self, scan: ScanSample) -> Any:
         return self.types[LASER_SCAN](
             header=self.header(scan.seq, scan.stamp_ns, scan.frame),
-            angle_min=float(scan.angle_min),
-            angle_max=float(scan.angle_max),
-            angle_increment=float(scan.angle_increment),
-            time_increment=float(scan.time_increment),
-            scan_time=float(scan.scan_time),
-            range_min=float(scan.range_min),
-            range_max=float(scan.range_max),
+            **{name: float(getattr(scan, name)) for name in SCAN_VALUE_FIELDS},
             ranges=np.asarray(scan.ranges, dtype=np.float32),
             intensities=np.asarray(scan.intensities, dtype=np.float32),
         )

@@ -14,9 +14,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from mapping_assignment.course_log import ScanRecord
+from mapping_assignment.course_log import SCAN_VALUE_FIELDS, ScanRecord
 
-__all__ = ["MAX_PAIRING_GAP_NS", "OdomSample", "Recording", "ScanSample", "pair_scans"]
+__all__ = ["MAX_PAIRING_GAP_NS", "OdomSample", "Recording", "ScanSample", "ScanValues", "pair_scans"]
 
 MAX_PAIRING_GAP_NS = 10_000_000
 
@@ -34,21 +34,23 @@ class OdomSample(NamedTuple):
     angular: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
-class ScanSample(NamedTuple):
-    """One ``sensor_msgs/LaserScan``; every float is float32 in the message."""
-
-    seq: int
-    stamp_ns: int
-    frame: str  # e.g. "base_scan"
-    angle_min: float
-    angle_max: float
-    angle_increment: float
-    time_increment: float
-    scan_time: float
-    range_min: float
-    range_max: float
-    ranges: np.ndarray  # float32
-    intensities: np.ndarray  # float32, often empty
+# One sensor_msgs/LaserScan: the scan half of a ScanRecord, named as in the
+# message. Its seven numbers are taken from ScanRecord's list of them, so that
+# they are spelt out once. Every float is float32 in the message, and so are
+# the arrays (the intensities are often empty).
+ScanSample = NamedTuple(
+    "ScanSample",
+    [
+        ("seq", int),
+        ("stamp_ns", int),
+        ("frame", str),  # e.g. "base_scan"
+        *[(name, float) for name in SCAN_VALUE_FIELDS],
+        ("ranges", np.ndarray),
+        ("intensities", np.ndarray),
+    ],
+)
+# The seven numbers alone, angle_min to range_max: those every simulated scan carries, say.
+ScanValues = NamedTuple("ScanValues", [(name, float) for name in SCAN_VALUE_FIELDS])
 
 
 class Recording(NamedTuple):
@@ -92,13 +94,7 @@ def pair_scans(recording: Recording, max_gap_ns: int = MAX_PAIRING_GAP_NS) -> li
                 scan.seq,
                 scan.stamp_ns,
                 scan.frame,
-                float(scan.angle_min),
-                float(scan.angle_max),
-                float(scan.angle_increment),
-                float(scan.time_increment),
-                float(scan.scan_time),
-                float(scan.range_min),
-                float(scan.range_max),
+                *(float(getattr(scan, name)) for name in SCAN_VALUE_FIELDS),
                 np.asarray(scan.ranges, dtype=np.float64),
                 np.asarray(scan.intensities, dtype=np.float64),
             )

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import math
 import re
+import struct
 
 import numpy as np
 import pytest
 
 from conftest import STAGES, make_record
+from mapping_assignment import course_log
 from mapping_assignment.course_log import LogFormatError, format_record, parse_log, parse_log_text, write_log
 
 GOOD = (
@@ -175,3 +177,89 @@ def test_damaged_lines_parse_or_raise_log_format_error_never_another_error():
 def test_parse_reads_common_number_spellings(token, value):
     (record,) = parse_log_text(GOOD.replace("[2.86", f"[{token}"))
     assert record.ranges[0] == value
+
+
+@pytest.mark.parametrize(
+    ("broken", "message"),
+    [
+        (GOOD.replace("0.9998", " "), "odometry field 'qw' is not a number: ''"),
+        (GOOD.replace(" 3.5, [", " , ["), "scan field 'range_max' is not a number: ''"),
+        (GOOD.replace("-0.99", "\t"), "odometry field 'px' is not a number: ''"),
+    ],
+)
+def test_parse_blank_number_field_is_refused_not_read_as_minus_one(broken, message):
+    with pytest.raises(LogFormatError, match=re.escape(message)):
+        parse_log_text(broken)
+
+
+def test_parse_refuses_a_bracket_in_the_odometry_frame():
+    with pytest.raises(LogFormatError, match=re.escape("odometry field 'frame' has a bracket in it: 'od[om'")):
+        parse_log_text(GOOD.replace(" odom,", " od[om,"))
+
+
+def test_parse_names_the_first_line_that_is_wrong():
+    bad_number = GOOD.replace("0.0038", "abc")
+    no_semicolon = GOOD.replace(";", ",")
+    with pytest.raises(LogFormatError, match=r"^run\.txt:2: odometry field 'qy' is not a number: 'abc'$"):
+        parse_log_text(GOOD + "\n" + bad_number + "\n" + no_semicolon, source="run.txt")
+
+
+def numpy_bits(token: str) -> bytes:
+    """The double numpy's text reader reads from ``token``, as bytes."""
+    return np.fromstring(token, sep=" ").tobytes()
+
+
+@pytest.mark.parametrize(
+    "token",
+    ["-nan", "nan(7)", "NaN", "+inf", "-Infinity", "1e500", "-0.0", "1e-400", "4.9e-324", ".5", "5.", "+.5e-3", "1E5"],
+)
+@pytest.mark.parametrize("field", ["-0.99", "0.119999997318"])  # px of the odometry, range_min of the scan
+def test_header_numbers_read_as_numpys_reader_does(token, field):
+    (record,) = parse_log_text(GOOD.replace(field, token))
+    read = record.position[0] if field == "-0.99" else record.range_min
+    assert struct.pack("<d", read) == numpy_bits(token)
+
+
+def test_header_decimals_read_bit_for_bit_as_numpys_reader_does():
+    rng = np.random.default_rng(11)
+    for _ in range(300):
+        digits = "".join(rng.choice(list("0123456789"), size=int(rng.integers(1, 25))))
+        point = int(rng.integers(0, len(digits) + 1))
+        token = f"{rng.choice(['', '-', '+'])}{digits[:point]}.{digits[point:]}e{int(rng.integers(-330, 330))}"
+        (record,) = parse_log_text(GOOD.replace("0.0038", token).replace("6.28318977356", token))
+        assert struct.pack("<d", record.orientation[1]) == numpy_bits(token), token
+        assert struct.pack("<d", record.angle_max) == numpy_bits(token), token
+
+
+def test_parse_takes_any_whitespace_around_fields_and_between_list_items():
+    spaced = GOOD.replace("-0.99,", "-0.99\u00a0,").replace(" 870000000", "\u2003870000000")
+    spaced = spaced.replace("[2.86 inf", "[2.86\t\u00a0inf")
+    (record,) = parse_log_text(spaced)
+    assert format_record(record) == format_record(parse_log_text(GOOD)[0])
+
+
+def test_the_reading_for_numpy_before_2_3_gives_the_same_records_and_errors(monkeypatch, official):
+    # numpy >= 2.3 raises at a token it cannot read; the way of reading for older numpy runs on it too.
+    text = (official / "txt" / "stage_1.txt").read_text()
+
+    def values(records):
+        return [(*record[:16], record.ranges.tobytes(), record.intensities.tobytes()) for record in records]
+
+    expected = values(parse_log_text(text))
+    monkeypatch.setattr(course_log, "_READER_RAISES", False)
+    assert values(parse_log_text(text)) == expected
+    (record,) = parse_log_text(GOOD)
+    assert record.ranges[0] == 2.86 and math.isnan(record.ranges[2]) and record.ranges.size == 5
+    for good, bad, message in [
+        ("nan 0.0", "nan zero", "range 3"),
+        ("[2.86", "[1_0", "range 0"),
+        ("[2.86", "[2.86,", "range 0"),
+    ]:
+        with pytest.raises(LogFormatError, match=f"{message} is not a number"):
+            parse_log_text(GOOD.replace(good, bad))
+
+
+def test_scan_value_fields_are_the_seven_numbers_between_frame_and_ranges():
+    names = ("angle_min", "angle_max", "angle_increment", "time_increment", "scan_time", "range_min", "range_max")
+    assert course_log.SCAN_VALUE_FIELDS == names
+    assert make_record().scan_values() == tuple(getattr(make_record(), name) for name in names)

@@ -26,13 +26,14 @@ from typing import Literal, NamedTuple, get_args
 
 import numpy as np
 
+from scripts.recording import ScanValues
+
 __all__ = [
     "COURSE_ANGLE_MAX",
     "COURSE_SCAN",
     "ConfigError",
     "Mount",
     "ScanConfig",
-    "ScanHeader",
     "TooClose",
     "beam_angles",
     "measure",
@@ -59,18 +60,6 @@ class Mount(NamedTuple):
     x: float = 0.0
     y: float = 0.0
     yaw: float = 0.0
-
-
-class ScanHeader(NamedTuple):
-    """The message's numbers, each rounded to float32."""
-
-    angle_min: float
-    angle_max: float
-    angle_increment: float
-    time_increment: float
-    scan_time: float
-    range_min: float
-    range_max: float
 
 
 @dataclass(frozen=True)
@@ -137,15 +126,15 @@ def _float32(value: float) -> float:
     return float(np.float32(value))
 
 
-def scan_header(config: ScanConfig) -> ScanHeader:
-    """The float32 numbers every scan carries.
+def scan_header(config: ScanConfig) -> ScanValues:
+    """The seven numbers every scan carries, each rounded to float32.
 
     >>> scan_header(ScanConfig())
-    ScanHeader(angle_min=0.0, angle_max=6.28318977355957, angle_increment=0.07059764117002487, \
+    ScanValues(angle_min=0.0, angle_max=6.28318977355957, angle_increment=0.07059764117002487, \
 time_increment=0.0, scan_time=0.0, range_min=0.11999999731779099, range_max=3.5)
     """
     increment = (config.angle_max - config.angle_min) / (config.beams - 1) if config.beams > 1 else 0.0
-    return ScanHeader(
+    return ScanValues(
         _float32(config.angle_min),
         _float32(config.angle_max),
         _float32(increment),
