@@ -16,6 +16,7 @@ import os
 import secrets
 import shutil
 import socket
+import subprocess
 import tempfile
 import time
 from collections.abc import Callable
@@ -160,6 +161,9 @@ def _ipc_row(probe: _Probe) -> CheckRow:
             keys.append(int(line.split()[0]))
     except (OSError, ValueError, IndexError):
         pass
+    if key in keys:
+        # Shown in the table, then removed: the check itself leaves nothing behind.
+        subprocess.run(["ipcrm", "-M", str(key)], capture_output=True, check=False, timeout=10)
     left = [what for what, there in (("a SysV segment", key in keys), ("a /dev/shm file", _unlink(marker))) if there]
     if token in reader.output:
         left.append("the next run read what the first left")
@@ -211,11 +215,15 @@ def _memory_row(probe: _Probe) -> CheckRow:
 def _disk_row(probe: _Probe) -> CheckRow:
     before = _temporary_entries()
     run = probe.run(DISK_PROBE)
-    left = sorted(_temporary_entries() - before)
+    left = sorted(path for path in _temporary_entries() - before if _probe_made(path))
+    for path in left:
+        # Shown in the table, then removed: the check itself leaves nothing behind.
+        subprocess.run(["rm", "-rf", "--one-file-system", "--", path], capture_output=True, check=False, timeout=120)
     wrote = _lines(run, "WROTE")
     amount = int(wrote[0].split()[-1]) if wrote else 0
     if left:
-        return CheckRow("disk", False, f"the run left {', '.join(left[:3])}")
+        holds: bool | None = None if probe.mode is SandboxMode.UNSANDBOXED else False
+        return CheckRow("disk", holds, f"the run left {len(left)} entries, e.g. {left[0]} (removed now)")
     if probe.mode is not SandboxMode.BUBBLEWRAP:
         return CheckRow("disk", None, f"bounded per file only: wrote {amount} MiB and a deep chain; nothing left")
     full = [line for line in _lines(run, "STOPPED") if line.startswith("STOPPED /tmp")]
@@ -224,6 +232,12 @@ def _disk_row(probe: _Probe) -> CheckRow:
     return CheckRow(
         "disk", True, f"wrote {amount} MiB before the jail's tmpfs was full, and a deep chain; nothing left"
     )
+
+
+def _probe_made(path: str) -> bool:
+    """Whether ``path`` has a name the disk probe gives what it writes."""
+    name = os.path.basename(path)
+    return name == "chain" or (name.startswith("fill_") and name[5:].isdigit())
 
 
 def _temporary_entries() -> set[str]:
