@@ -82,6 +82,7 @@ __all__ = [
     "SubmissionFiles",
     "discard_child",
     "refuse_readable_secrets",
+    "remove_tree",
     "run_in_sandbox",
     "start_child",
 ]
@@ -120,6 +121,7 @@ class StartedChild(NamedTuple):
     cgroup: RunCgroup | None
     memory: str  # what bounds the whole run's memory
     workdir: str  # the submission's directory as the child sees it
+    drop_to: int | None  # the uid the child becomes before the submission exists in it; None: it stays as it is
 
 
 _ENVIRONMENT = {
@@ -219,6 +221,7 @@ def _start_jail(read_end: int, write_end: int) -> StartedChild:
         cgroup,
         memory,
         JAIL_WORKDIR,
+        JAIL_UID if as_root else None,  # without root bubblewrap already runs it as JAIL_UID
     )
 
 
@@ -259,7 +262,7 @@ def _start_on_host(read_end: int, write_end: int, mode: SandboxMode) -> StartedC
     finally:
         os.close(write_end)
     cgroup, memory = _run_cgroup(process.pid) if as_root else (None, _per_process_memory())
-    return StartedChild(process, read_end, write_end, mode, uid, None, None, cgroup, memory, workdir)
+    return StartedChild(process, read_end, write_end, mode, uid, None, None, cgroup, memory, workdir, uid)
 
 
 def start_child(mode: SandboxMode) -> StartedChild:
@@ -325,7 +328,7 @@ def _clean_up(child: StartedChild) -> list[str]:
         left += uid_sandbox.remove_ipc_of(child.uid)
         removed = uid_sandbox.remove_files_of(child.uid, config.PRIVATE_TMP_DIRS)
         left += [path for path in removed if path != child.workdir]
-    _remove_tree(child.workdir)
+    remove_tree(child.workdir)
     return left
 
 
@@ -340,9 +343,12 @@ def _kill_until_gone(namespace: int) -> list[int]:
     return alive
 
 
-def _remove_tree(path: str) -> None:
-    """Remove a run's directory whatever it made inside (chmod 000, a chain thousands of levels deep)."""
-    if not os.path.isdir(path) or os.path.islink(path):
+def remove_tree(path: str) -> None:
+    """Remove what a run made at ``path``: a file, or a folder whatever is inside (chmod 000, thousands deep)."""
+    if os.path.islink(path) or os.path.isfile(path):
+        os.unlink(path)
+        return
+    if not os.path.isdir(path):
         return
     quiet = {"stdin": subprocess.DEVNULL, "stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
     # coreutils walk any depth without recursion; chmod first, for a grader that is not root.
@@ -443,9 +449,6 @@ def run_in_sandbox(
     cpu_limit, wall_limit = limits.cpu_for(scans), limits.wall_for(scans)
     if child is None:
         child = start_child(mode)
-    inside_uid = child.uid if mode is SandboxMode.DEDICATED_UID else None
-    if mode is SandboxMode.BUBBLEWRAP and child.uid is not None:
-        inside_uid = JAIL_UID
     try:
         settings = {
             "case": _case_input(case),
@@ -454,8 +457,8 @@ def run_in_sandbox(
             "workdir": child.workdir,
             "nonce": nonce,
             "channel_fd": child.channel_fd,
-            "uid": inside_uid,
-            "gid": inside_uid,
+            "uid": child.drop_to,
+            "gid": child.drop_to,
             "shared_user": mode is SandboxMode.UNSANDBOXED,
             "cpu_s": cpu_limit,
             "as_bytes": limits.as_bytes,

@@ -30,7 +30,7 @@ from .batch import secret_paths_for
 from .jail import SandboxMode, processes_in_pid_namespace
 from .limits import Limits
 from .monitor import SandboxRun
-from .sandbox import PACKAGE_ROOT, SandboxError, SubmissionFiles, refuse_readable_secrets, run_in_sandbox
+from .sandbox import PACKAGE_ROOT, SandboxError, SubmissionFiles, refuse_readable_secrets, remove_tree, run_in_sandbox
 from .sandbox_probes import (
     DISK_PROBE,
     FILES_PROBE,
@@ -218,7 +218,7 @@ def _disk_row(probe: _Probe) -> CheckRow:
     left = sorted(path for path in _temporary_entries() - before if _probe_made(path))
     for path in left:
         # Shown in the table, then removed: the check itself leaves nothing behind.
-        subprocess.run(["rm", "-rf", "--one-file-system", "--", path], capture_output=True, check=False, timeout=120)
+        remove_tree(path)
     wrote = _lines(run, "WROTE")
     amount = int(wrote[0].split()[-1]) if wrote else 0
     if left:
