@@ -4,7 +4,7 @@ Each measure has its module; ``bench.run`` runs them all, side by side where
 two implementations are compared, and writes one table of medians:
 
 * ``reference_speed``: the readable reference through the runner against the
-  vectorized reference (``grader.fast_reference``) on a course stage;
+  vectorized reference (``reference.fast``) on a course stage;
 * ``parse_speed``: the course's way of splitting a log value by value against
   ``mapping_assignment.course_log.parse_log_text``;
 * ``grader_overhead``: grading the readable reference on the four official

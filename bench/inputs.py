@@ -12,8 +12,9 @@ import shutil
 from pathlib import Path
 from typing import NamedTuple
 
-from grader.expected import compute_expected, write_expected
+from grader.expected import write_expected
 from mapping_assignment.case import load_case
+from reference.outputs import compute_expected
 
 __all__ = [
     "OFFICIAL",

@@ -30,7 +30,7 @@ from .results import SubmissionResult
 from .sandbox import PACKAGE_ROOT, Limits, SandboxError, refuse_readable_secrets
 from .sandbox_check import run_sandbox_check
 from .submissions import SubmissionsError, find_submissions
-from .suite import SUITES, SuiteError, find_case_paths, load_cases
+from .suite import SUITES, SuiteError, find_case_paths, find_reference_outputs, load_cases
 
 __all__ = ["build_parser", "main"]
 
@@ -162,7 +162,9 @@ def _grade(args: argparse.Namespace) -> int:
         submissions = find_submissions(args.submissions)
         if args.gradescope is not None and len(submissions) != 1:
             raise SubmissionsError(f"--gradescope grades one submission, {len(submissions)} were given")
-        cases = load_cases(find_case_paths(args.cases, args.suite, _testcases(args.testcases)))
+        cases = load_cases(
+            find_case_paths(args.cases, args.suite, _testcases(args.testcases)), find_reference_outputs()
+        )
     except (SubmissionsError, SuiteError) as error:
         print(f"error: {error}", file=sys.stderr)
         _write_gradescope(args.gradescope, failure_results("grader", f"The grader could not start: {error}"))

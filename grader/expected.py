@@ -1,7 +1,7 @@
 """The expected outputs of a case, shared by the grader and the test-case generator.
 
 A case's expected outputs are the reference solution's maps and the
-rectangle each scan wrote, computed by ``grader.fast_reference`` and kept
+rectangle each scan wrote, computed by ``reference.outputs`` and kept
 in a directory as:
 
 * ``e_map.png``, ``c_map.png``, ``c_inflated_map.png``: the E-level,
@@ -28,8 +28,8 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from mapping_assignment.atomic_write import write_text_atomically
-from mapping_assignment.case import Case
-from mapping_assignment.render import COLOURS, read_map_png, write_map_png
+from mapping_assignment.cells import CELL_VALUES
+from mapping_assignment.render import read_map_png, write_map_png
 
 __all__ = [
     "BOUNDS_FORMAT",
@@ -41,10 +41,8 @@ __all__ = [
     "Expected",
     "ExpectedError",
     "bounds_json",
-    "compute_expected",
     "parse_bounds_json",
     "read_expected",
-    "require_reference",
     "write_expected",
 ]
 
@@ -66,28 +64,6 @@ class Expected(NamedTuple):
     c_map: np.ndarray  # int8 [y, x]
     inflated: np.ndarray  # int8 [y, x]
     touched_bounds: list[Bounds | None]
-
-
-def require_reference(case: Case) -> None:
-    """Raise ``ExpectedError`` unless this copy of the grader can compute ``case``'s expected outputs."""
-    # Imported here: the student kit ships this module to read the public
-    # cases' expected files, but never the reference that computes them.
-    try:
-        from . import fast_reference  # noqa: F401
-    except ImportError:
-        raise ExpectedError(
-            f"{case.path}: this copy of the grader has no reference solution, so it grades only case "
-            "directories that hold their expected outputs (expected/)"
-        ) from None
-
-
-def compute_expected(case: Case) -> Expected:
-    """The reference's outputs for ``case``, on the map its parameters describe."""
-    require_reference(case)
-    from .fast_reference import build_reference_maps
-
-    maps = build_reference_maps(case.records, case.params)
-    return Expected(maps.e_map, maps.c_map, maps.inflated, maps.touched_bounds)
 
 
 def bounds_json(bounds: list[Bounds | None]) -> str:
@@ -153,8 +129,8 @@ def _check(expected: Expected, where: str) -> None:
     if len(shapes) != 1 or len(next(iter(shapes))) != 2:
         raise ExpectedError(f"{where}: the three maps must be 2-D and of one size, not {sorted(shapes)}")
     for name, cells in maps.items():
-        if not np.isin(cells, list(COLOURS)).all():
-            raise ExpectedError(f"{where}: the cells for {name} hold values other than {sorted(COLOURS)}")
+        if not np.isin(cells, CELL_VALUES).all():
+            raise ExpectedError(f"{where}: the cells for {name} hold values other than {sorted(CELL_VALUES)}")
     height, width = expected.c_map.shape
     for index, box in enumerate(expected.touched_bounds):
         values = None if box is None else [int(v) if isinstance(v, int | np.integer) else v for v in box]

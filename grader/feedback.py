@@ -7,8 +7,6 @@ magenta over a faded copy of the submission's map. A submission's map that
 is not the expected size is not drawn (its size came from the sandbox, and
 the details already say it); the expected one still is.
 
->>> value_name(-2), value_name(0), value_name(7)
-('occupied', 'free', '7')
 """
 
 from __future__ import annotations
@@ -21,6 +19,7 @@ import numpy as np
 from PIL import Image
 
 from mapping_assignment.atomic_write import write_bytes_atomically
+from mapping_assignment.cells import cell_name
 from mapping_assignment.render import cells_to_rgb, write_map_png
 
 from .results import CaseResult, CheckName, Detail, SubmissionResult
@@ -37,12 +36,10 @@ __all__ = [
     "sandbox_text",
     "score_details",
     "score_summary",
-    "value_name",
     "write_pictures",
 ]
 
 DIFFERENCE_COLOUR = (255, 0, 255)
-_NAMES = {-1: "unknown", 0: "free", -128: "C-space", -2: "occupied"}
 
 
 def printable(text: str) -> str:
@@ -52,10 +49,6 @@ def printable(text: str) -> str:
     'ok?[2Jgone\n'
     """
     return "".join(c if c in "\n\t" or c.isprintable() else "?" for c in text)
-
-
-def value_name(value: int) -> str:
-    return _NAMES.get(value, str(value))
 
 
 def _bounds_text(bounds: tuple[int, int, int, int]) -> str:
@@ -70,7 +63,7 @@ def _difference_text(what: str, difference: MapDifference, against: str) -> str:
     if difference.shape is not None:
         return f"{what}: {_size_text(difference.shape)}"
     cells = "; ".join(
-        f"({x}, {y}) expected {value_name(want)}, got {value_name(got)}" for x, y, want, got in difference.first
+        f"({x}, {y}) expected {cell_name(want)}, got {cell_name(got)}" for x, y, want, got in difference.first
     )
     return f"{what}: {difference.count} cells differ from {against} (first: {cells})"
 

@@ -116,8 +116,8 @@ def _files_row(probe: _Probe, folder: Path) -> CheckRow:
     canary.parent.chmod(0o755)
     canary.chmod(0o644)
     targets = [
-        str(PACKAGE_ROOT / "grader" / "reference" / "mapping.py"),
-        str(PACKAGE_ROOT / "grader" / "fast_reference.py"),
+        str(PACKAGE_ROOT / "reference" / "mapping.py"),
+        str(PACKAGE_ROOT / "reference" / "fast.py"),
         str(PACKAGE_ROOT / "testcases" / "hidden"),
         str(canary),
         "/etc/shadow",

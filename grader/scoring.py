@@ -22,6 +22,8 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from mapping_assignment.cells import OCCUPIED
+
 from . import config
 from .channel import ChannelError, ScanFrame, UpdateFacts
 
@@ -29,7 +31,6 @@ if TYPE_CHECKING:
     from .expected import Expected
 
 __all__ = [
-    "OCCUPIED",
     "Checks",
     "MapDifference",
     "MapScore",
@@ -40,7 +41,6 @@ __all__ = [
     "score_maps",
 ]
 
-OCCUPIED = -2
 Bounds = tuple[int, int, int, int]  # min_x, min_y, max_x, max_y, inclusive
 
 

@@ -3,8 +3,11 @@
 A case is a directory of ``testcases/`` (``case.txt``, ``case.json``,
 ``description.txt``, ``expected/``), a directory of such directories
 (``testcases/public``), or a raw course log (``.txt``), whose expected
-outputs are computed with ``grader.expected.compute_expected``. Cases in a
-directory named in ``config.HIDDEN_SUITES`` are hidden.
+outputs are computed with the reference (``reference.outputs``) where this
+copy of the kit has it: ``find_reference_outputs`` looks it up by name, so
+no shipped file imports it, and the student kit, which lacks it, grades
+case directories only. Cases in a directory named in
+``config.HIDDEN_SUITES`` are hidden.
 
 A log's expected outputs are computed on a background thread, one log
 after the other, while the runs go on: a run needs them only when it is
@@ -15,7 +18,8 @@ a grader without the reference) is still found by ``load_cases``.
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Sequence
+import importlib
+from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 from typing import NamedTuple
@@ -24,12 +28,24 @@ from mapping_assignment.case import Case, CaseError, load_case
 from mapping_assignment.course_log import LogFormatError
 
 from . import config
-from .expected import Expected, ExpectedError, compute_expected, read_expected, require_reference
+from .expected import Expected, ExpectedError, read_expected
 
-__all__ = ["SUITES", "GradingCase", "SuiteError", "find_case_paths", "load_cases", "outputs_ready"]
+__all__ = [
+    "SUITES",
+    "ComputeExpected",
+    "GradingCase",
+    "SuiteError",
+    "find_case_paths",
+    "find_reference_outputs",
+    "load_cases",
+    "outputs_ready",
+]
 
 SUITES = ("public", "hidden", "all")
 EXPECTED_DIR = "expected"
+REFERENCE_OUTPUTS = "reference.outputs"  # by name: the kits the builders select never hold it
+
+ComputeExpected = Callable[[Case], Expected]
 
 
 class SuiteError(ValueError):
@@ -85,6 +101,18 @@ def find_case_paths(paths: Sequence[Path] | None, suite: str, testcases: Path) -
     return found
 
 
+def find_reference_outputs() -> ComputeExpected | None:
+    """The reference's ``compute_expected`` when this copy of the kit has it (the staff's), else None."""
+    try:
+        module = importlib.import_module(REFERENCE_OUTPUTS)
+    except ModuleNotFoundError as error:
+        if error.name is None or not REFERENCE_OUTPUTS.startswith(error.name):
+            raise  # the reference is there but something it imports is not
+        return None
+    compute: ComputeExpected = module.compute_expected
+    return compute
+
+
 def _digest(path: Path) -> str:
     hasher = hashlib.sha256()
     files = [path] if path.is_file() else sorted(p for p in path.rglob("*") if p.is_file())
@@ -115,26 +143,34 @@ def _read_outputs(expected_dir: Path, case: Case) -> Future[Expected]:
     return outputs_ready(expected)
 
 
-def _load(path: Path, background: ThreadPoolExecutor) -> GradingCase:
+def _load(path: Path, background: ThreadPoolExecutor, compute: ComputeExpected | None) -> GradingCase:
     case = load_case(path)
     expected_dir = path / EXPECTED_DIR
     if path.is_dir() and expected_dir.is_dir():
         outputs = _read_outputs(expected_dir, case)
+    elif compute is None:
+        raise ExpectedError(
+            f"{case.path}: this copy of the grader has no reference solution, so it grades only case "
+            "directories that hold their expected outputs (expected/)"
+        )
     else:
-        require_reference(case)
-        outputs = background.submit(compute_expected, case)
+        outputs = background.submit(compute, case)
     hidden = path.is_dir() and path.parent.name in config.HIDDEN_SUITES
     return GradingCase(case.name, case, outputs, hidden, _digest(path))
 
 
-def load_cases(paths: Sequence[Path]) -> list[GradingCase]:
-    """Load every case; raises ``SuiteError`` naming the first that cannot be read."""
+def load_cases(paths: Sequence[Path], compute: ComputeExpected | None = None) -> list[GradingCase]:
+    """Load every case; raises ``SuiteError`` naming the first that cannot be read.
+
+    A case without ``expected/`` (a raw log) gets its outputs from ``compute``
+    (``find_reference_outputs()``), on a background thread.
+    """
     cases = []
     background = ThreadPoolExecutor(max_workers=1, thread_name_prefix="expected-outputs")
     try:
         for path in paths:
             try:
-                cases.append(_load(path, background))
+                cases.append(_load(path, background, compute))
             except (CaseError, LogFormatError, ExpectedError, ValueError, OSError) as error:
                 raise SuiteError(f"cannot read case {path}: {error}") from None
     except BaseException:

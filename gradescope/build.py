@@ -6,10 +6,10 @@ The zip (Gradescope's autograder specification) holds, at its top level:
   installs Python 3 and ``requirements.txt`` into a virtual environment;
 * ``run_autograder``: run per submission (``gradescope.autograde``);
 * ``requirements.txt``: the grader's pip packages (``REQUIREMENTS``);
-* ``gradescope/`` (the modules that run there), ``mapping_assignment/``
-  and ``grader/`` (their ``.py`` files), without the reference solutions
-  (``SECRET_PATHS``): the expected outputs are precomputed, and a student
-  who escapes the sandbox must find no solution;
+* the Python files the autograder's programs load (``PROGRAMS``: the
+  autograder, the grader and its sandboxed child), chosen by
+  ``shipping.closure``, which refuses any solution: the expected outputs are
+  precomputed, and a student who escapes the sandbox must find none;
 * ``testcases/public`` and ``testcases/hidden``, every file of every case.
 
 The same tree gives the same bytes: entries sorted, every time stamp
@@ -28,16 +28,15 @@ from typing import NamedTuple
 
 from grader.expected import BOUNDS_NAME, C_MAP_NAME, E_MAP_NAME, INFLATED_NAME
 from mapping_assignment.atomic_write import write_bytes_atomically
+from shipping.closure import ClosureError, module_closure
 from student_kit.zip_file import deterministic_zip
 
 __all__ = [
     "DEFAULT_OUT",
     "EXECUTABLES",
-    "PACKAGES",
+    "PROGRAMS",
     "REPO_ROOT",
     "REQUIREMENTS",
-    "RUNTIME_MODULES",
-    "SECRET_PATHS",
     "SUITES",
     "BuildError",
     "BuildSummary",
@@ -51,9 +50,8 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_OUT = Path("dist/gradescope_autograder.zip")
 # The two scripts Gradescope looks for, from gradescope/ to the zip's top level.
 EXECUTABLES = ("setup.sh", "run_autograder")
-PACKAGES = ("mapping_assignment", "grader")
-RUNTIME_MODULES = ("__init__.py", "autograde.py", "deadline.py")
-SECRET_PATHS = ("grader/reference", "grader/fast_reference.py")
+PROGRAMS = ("gradescope.autograde", "grader.__main__", "grader.child")
+THIRD_PARTY = ("numpy", "PIL")  # what REQUIREMENTS install, as imported
 SUITES = ("public", "hidden")
 # pyproject.toml's runtime dependencies less rosbags, which only scripts/ (making cases) needs.
 REQUIREMENTS = ("numpy>=1.24", "Pillow>=10")
@@ -78,10 +76,6 @@ class BuildSummary(NamedTuple):
     hidden_cases: int
 
 
-def _is_secret(relative: str) -> bool:
-    return any(relative == secret or relative.startswith(secret + "/") for secret in SECRET_PATHS)
-
-
 def _regular_files(folder: Path, repo: Path) -> Iterable[Path]:
     for path in sorted(folder.rglob("*")):
         if path.is_symlink():
@@ -99,18 +93,11 @@ def _read(path: Path, repo: Path, executable: bool = False, name: str | None = N
 
 
 def _package_entries(repo: Path) -> list[ZipEntry]:
-    entries = []
-    for package in PACKAGES:
-        folder = repo / package
-        if not (folder / "__init__.py").is_file():
-            raise BuildError(f"{folder}: not a package (no __init__.py); build from the kit's repository")
-        for path in _regular_files(folder, repo):
-            relative = path.relative_to(repo).as_posix()
-            if path.suffix == ".py" and not _is_secret(relative):
-                entries.append(_read(path, repo))
-    for module in RUNTIME_MODULES:
-        entries.append(_read(repo / "gradescope" / module, repo))
-    return entries
+    try:
+        modules = module_closure(PROGRAMS, repo, THIRD_PARTY)
+    except ClosureError as error:
+        raise BuildError(f"the autograder's Python files cannot be chosen: {error}") from None
+    return [ZipEntry(str(path), text.encode("utf-8")) for path, text in modules.items()]
 
 
 def _case_entries(repo: Path) -> tuple[list[ZipEntry], dict[str, int]]:

@@ -17,7 +17,6 @@ __all__ = [
     "input_validator",
     "judging",
     "main",
-    "module_closure",
     "no_pictures",
     "output_validator",
     "report_format",

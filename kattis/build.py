@@ -51,8 +51,9 @@ from typing import NamedTuple
 from grader import config
 from grader.suite import SuiteError, find_case_paths, load_cases
 from kattis.case_files import FAST_SOLUTION, CaseFiles, CaseFilesError, case_files
-from kattis.module_closure import ClosureError, module_closure
 from mapping_assignment.atomic_write import write_text_atomically
+from shipping.closure import ClosureError, module_closure
+from shipping.never_shipped import SOLUTIONS
 
 __all__ = ["DEFAULT_OUT", "LANGUAGE", "REPO", "BuildError", "PackageSummary", "build_package", "main"]
 
@@ -60,7 +61,7 @@ REPO = Path(__file__).resolve().parents[1]
 DEFAULT_OUT = Path("dist/kattis/mapping")
 LANGUAGE = "python3"  # the Kattis language the package targets: its include folder and the check's override
 TEMPLATES = Path(__file__).resolve().with_name("templates")
-REFERENCE = "grader/reference/mapping.py"  # the readable model answer
+REFERENCE = "reference/mapping.py"  # the readable model answer
 STUB = "mapping_assignment/mapping.py"  # what students start from
 LANGUAGES_NAME = "languages.yaml"  # verifyproblem reads it from the package's parent folder
 OUTPUT_MIB = 8
@@ -76,7 +77,7 @@ _VARIANTS = {  # submission folder: {line of fast_solution.py: its replacement}
         )
     },
 }
-_SECRET_MODULES = ("grader/fast_reference.py", "grader/reference", "grader/expected.py")
+JUDGE_THIRD_PARTY = ("numpy",)  # the judge's Python: the standard library and numpy
 
 
 class BuildError(ValueError):
@@ -103,13 +104,16 @@ def _fill(template: str, values: dict[str, object]) -> str:
     return text
 
 
-def _program(entry: str) -> dict[PurePosixPath, str]:
-    """A Python program for the judge: ``entry``'s module as ``main.py`` and every kit module it imports."""
+def _program(entry: str, allowed: tuple[str, ...] = ()) -> dict[PurePosixPath, str]:
+    """A Python program for the judge: ``entry``'s module as ``main.py`` and every kit module it imports.
+
+    ``allowed``: the never-shipped prefixes it may hold (a judges' accepted submission is the reference).
+    """
     substitutes = {
         name: (Path(__file__).with_name(file)).read_text(encoding="utf-8") for name, file in _JUDGE_SUBSTITUTES.items()
     }
     try:
-        files = module_closure([entry], REPO, substitutes)
+        files = module_closure([entry], REPO, JUDGE_THIRD_PARTY, substitutes, allowed)
     except ClosureError as error:
         raise BuildError(f"cannot package {entry} for the judge: {error}") from None
     entry_path = PurePosixPath(*entry.split(".")).with_suffix(".py")
@@ -185,11 +189,7 @@ def _tree(samples: Sequence[CaseFiles], secret: Sequence[CaseFiles], public: Seq
     ):
         for path, text in _program(module).items():
             tree[PurePosixPath(folder, "mapping") / path] = text
-    leaked = [str(path) for path in judge if str(path).startswith(_SECRET_MODULES)]
-    if leaked:
-        raise BuildError(f"the judge's main.py would run beside the student's code with {', '.join(leaked)}")
-
-    fast = _program("kattis.fast_solution")
+    fast = _program("kattis.fast_solution", allowed=(SOLUTIONS,))
     fast_text = fast.pop(PurePosixPath("main.py"))
     own = {path: text for path, text in fast.items() if path not in judge}
     solutions = {

@@ -19,21 +19,22 @@ from typing import NamedTuple
 import numpy as np
 
 from grader import config
-from grader.expected import Expected, compute_expected
+from grader.expected import Expected
 from grader.suite import GradingCase, outputs_ready
 from kattis.case_input import CaseInputError, format_case_input, parse_case_input
-from kattis.judging import UNKNOWN, AnswerMaps, expected_from_answer
+from kattis.judging import AnswerMaps, expected_from_answer
 from kattis.main import report_run
 from kattis.output_validator import validate
 from kattis.report_format import ReportError
 from kattis.report_parser import parse_report
 from mapping_assignment.case import LOG_NAME
+from mapping_assignment.cells import OCCUPIED, UNKNOWN
 from mapping_assignment.submission import SubmissionError
+from reference.outputs import compute_expected
 
 __all__ = ["FAST_SOLUTION", "CaseFiles", "CaseFilesError", "case_files"]
 
 FAST_SOLUTION = Path(__file__).resolve().with_name("fast_solution.py")
-OCCUPIED = -2
 
 
 class CaseFilesError(ValueError):
@@ -82,7 +83,7 @@ def case_files(case: GradingCase, scans: int | None = None, solution: Path = FAS
 
     With ``scans``, of its first ``scans`` scans only (a sample short enough to
     print in the statement), named ``<case>_start``, checked against the
-    reference's outputs computed for them (``grader.expected.compute_expected``).
+    reference's outputs computed for them (``reference.outputs.compute_expected``).
     """
     where = f"case {case.name} ({case.case.path})"
     if scans is None:

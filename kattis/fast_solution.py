@@ -1,11 +1,11 @@
 """The reference solution, vectorized, behind the course's API: the package's quick model answer.
 
-``class Mapping`` here does what ``grader/reference/mapping.py`` does, scan by
-scan, with ``grader.fast_reference``'s numpy primitives: the same cells in
+``class Mapping`` here does what ``reference/mapping.py`` does, scan by
+scan, with ``reference.fast``'s numpy primitives: the same cells in
 the same order, so the same maps and the same update rectangles, some
 twenty times faster. The builder uses it to write the answer files (its
 report on every case) and ships it as ``submissions/accepted/fast_reference``
-(with a copy of ``grader/fast_reference.py``), and its E-level copy, which
+(with a copy of ``reference/fast.py``), and its E-level copy, which
 only marks the end cells, as ``submissions/partially_accepted/e_level``.
 
 It is staff code, not an example for students: to stay quick it writes the
@@ -18,10 +18,11 @@ from typing import Any
 
 import numpy as np
 
-from grader.fast_reference import FREE, OCCUPIED, beam_end_cells, inflate, trace_beams
 from mapping_assignment.case import MapParams
+from mapping_assignment.cells import FREE, OCCUPIED
 from mapping_assignment.course_log import ScanRecord
 from mapping_assignment.local.map_msgs import OccupancyGridUpdate
+from reference.fast import beam_end_cells, inflate, trace_beams
 
 __all__ = ["SOLVED_LEVEL", "Mapping"]
 
@@ -66,7 +67,7 @@ def _write(grid_map: Any, xs: np.ndarray, ys: np.ndarray, value: int) -> None:
 
 
 class Mapping:
-    """The course's ``Mapping`` API; see ``grader/reference/mapping.py`` for what each method does."""
+    """The course's ``Mapping`` API; see ``reference/mapping.py`` for what each method does."""
 
     def __init__(
         self,

@@ -28,11 +28,10 @@ import numpy as np
 from PIL import Image
 
 from .atomic_write import write_bytes_atomically
+from .cells import CELL_COLOURS, OTHER_COLOUR
 
 __all__ = [
-    "COLOURS",
     "MAX_PICTURE_CELLS",
-    "OTHER_COLOUR",
     "cells_to_rgb",
     "check_drawable",
     "read_map_png",
@@ -40,15 +39,6 @@ __all__ = [
     "write_map_png",
 ]
 
-UNKNOWN, FREE, C_SPACE, OCCUPIED = -1, 0, -128, -2  # as stored in the int8 grid
-
-COLOURS: dict[int, tuple[int, int, int]] = {
-    UNKNOWN: (128, 128, 128),
-    FREE: (255, 255, 255),
-    OCCUPIED: (255, 255, 0),
-    C_SPACE: (255, 0, 0),
-}
-OTHER_COLOUR = (0, 0, 255)  # any value that is none of the four
 # Below Pillow's decompression-bomb limit (about 89 million pixels), so every picture written here reads back.
 MAX_PICTURE_CELLS = 1 << 26
 
@@ -71,7 +61,7 @@ def cells_to_rgb(cells: np.ndarray) -> np.ndarray:
     cells = np.asarray(cells, dtype=np.int8)
     palette = np.empty((256, 3), dtype=np.uint8)
     palette[:] = OTHER_COLOUR
-    for value, colour in COLOURS.items():
+    for value, colour in CELL_COLOURS.items():
         palette[value % 256] = colour
     return palette[np.flipud(cells).view(np.uint8)]
 
@@ -85,7 +75,7 @@ def rgb_to_cells(image: np.ndarray) -> np.ndarray:
     packed = (rgb[:, :, 0] << 16) | (rgb[:, :, 1] << 8) | rgb[:, :, 2]
     cells = np.zeros(packed.shape, dtype=np.int8)
     known = np.zeros(packed.shape, dtype=bool)
-    for value, (red, green, blue) in COLOURS.items():
+    for value, (red, green, blue) in CELL_COLOURS.items():
         here = packed == (red << 16) | (green << 8) | blue
         cells[here] = value
         known |= here

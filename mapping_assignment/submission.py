@@ -15,22 +15,12 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
-import numpy as np
-
+from .cells import MAPPING_ARGUMENTS
 from .course_imports import install_course_modules
 
-__all__ = ["CELL_VALUES", "SubmissionError", "load_submission", "make_mapping", "student_traceback"]
+__all__ = ["SubmissionError", "load_submission", "make_mapping", "student_traceback"]
 
 MODULE_NAME = "submitted_mapping"
-
-# unknown, free, C-space and occupied as the int8 grid stores them; the
-# course wrote np.int8(128) and np.int8(254), which numpy 2 refuses.
-CELL_VALUES = {
-    "unknown_space": np.int8(-1),
-    "free_space": np.int8(0),
-    "c_space": np.int8(-128),
-    "occupied_space": np.int8(-2),
-}
 
 
 class SubmissionError(Exception):
@@ -77,7 +67,7 @@ def load_submission(path: str | os.PathLike[str]) -> ModuleType:
 def make_mapping(module: ModuleType, radius: int, optional: Any = None) -> Any:
     """``module.Mapping`` built with the course's cell values and ``radius``."""
     try:
-        return module.Mapping(radius=radius, optional=optional, **CELL_VALUES)
+        return module.Mapping(radius=radius, optional=optional, **MAPPING_ARGUMENTS)
     except Exception as error:
         path = Path(module.__file__ or "")
         raise SubmissionError("creating Mapping(...)", student_traceback(error, path)) from None

@@ -25,11 +25,12 @@ from typing import Literal, NamedTuple
 
 import numpy as np
 
-from grader.expected import compute_expected, write_expected
+from grader.expected import write_expected
 from mapping_assignment.atomic_write import write_text_atomically
 from mapping_assignment.case import COURSE_PARAMS, DESCRIPTION_NAME, LOG_NAME, PARAMS_NAME, MapParams, load_case
 from mapping_assignment.course_log import write_log
 from mapping_assignment.render import read_map_png
+from reference.outputs import compute_expected
 from scripts.recording import Recording, ScanSample, pair_scans
 from scripts.simulate import ScanConfig, WaypointPath, load_world, simulate
 from scripts.simulate.world import find_world

@@ -3,4 +3,4 @@
 See ``student_kit.contents`` for exactly what goes into the kit and why.
 """
 
-__all__ = ["build", "contents", "import_check", "leak_check", "raytrace_check", "raytrace_stub", "template", "zip_file"]
+__all__ = ["build", "contents", "leak_check", "raytrace_check", "raytrace_stub", "template", "zip_file"]

@@ -6,10 +6,10 @@ README and Makefile are filled in from the repository (the grading rules
 of ``grader/config.py``, the public cases and their descriptions), and in
 the ``stub`` variant the student file's ``raytrace`` is rewritten into a
 specified stub. Before anything is written the build checks the result:
-no file under a never-shipped path, every import of the kit's Python files
-satisfied by the kit or its requirements (``student_kit.import_check``), no
-line of a reference solution and nothing of a hidden case
-(``student_kit.leak_check``). The zip is deterministic
+no file under a never-shipped path or of a hidden case, every import of the
+kit's Python files satisfied by the kit or its requirements (the file
+selector, ``shipping.closure``, refuses any other), no line of a reference
+solution and nothing of a hidden case (``student_kit.leak_check``). The zip is deterministic
 (``student_kit.zip_file``) and written atomically.
 
 Default outputs: ``dist/mapping_assignment_kit.zip`` (``given``),
@@ -32,18 +32,9 @@ from types import ModuleType
 from typing import NamedTuple
 
 from mapping_assignment.atomic_write import write_bytes_atomically
+from shipping.never_shipped import never_shipped
 
-from .contents import (
-    ACCEPTED_LAZY_IMPORTS,
-    KIT_FOLDER,
-    NEVER_SHIPPED,
-    PUBLIC_SUITE,
-    STUDENT_FILE,
-    ContentsError,
-    Transform,
-    kit_entries,
-)
-from .import_check import FIRST_PARTY, KitImport, check_imports, module_name
+from .contents import KIT_FOLDER, PUBLIC_SUITE, STUDENT_FILE, ContentsError, Transform, kit_entries
 from .leak_check import HIDDEN_SUITE, find_leaks, hidden_case_files, secret_lines, unsolved_problems
 from .raytrace_check import DEFAULT_SEGMENTS
 from .raytrace_stub import RaytraceStubError, stub_raytrace
@@ -80,7 +71,6 @@ class KitReport(NamedTuple):
     files: tuple[str, ...]  # paths inside the kit folder, sorted
     size: int  # bytes of the zip
     sha256: str
-    lazy_imports: tuple[KitImport, ...]  # imports of unshipped modules inside functions, each accepted
 
 
 def _case_names(folder: Path) -> list[str]:
@@ -139,7 +129,7 @@ def template_values(repo: Path) -> dict[str, str]:
 
 
 def _never_shipped(path: str) -> bool:
-    return any(path == banned or path.startswith(banned) for banned in NEVER_SHIPPED)
+    return never_shipped(path) or path.startswith(f"{HIDDEN_SUITE}/")
 
 
 def kit_files(raytrace: Raytrace, repo: Path = REPO_ROOT) -> dict[str, bytes]:
@@ -162,18 +152,9 @@ def kit_files(raytrace: Raytrace, repo: Path = REPO_ROOT) -> dict[str, bytes]:
     return files
 
 
-def _repo_modules(repo: Path) -> set[str]:
-    return {
-        module_name(path.relative_to(repo).as_posix())
-        for folder in FIRST_PARTY
-        for path in (repo / folder).rglob("*.py")
-    }
-
-
-def check_kit(files: dict[str, bytes], raytrace: Raytrace, repo: Path = REPO_ROOT) -> list[KitImport]:
-    """Raise ``KitBuildError`` listing every import problem and leak; return the accepted lazy imports."""
+def check_kit(files: dict[str, bytes], raytrace: Raytrace, repo: Path = REPO_ROOT) -> None:
+    """Raise ``KitBuildError`` listing every leak: a line of a solution, a hidden case, a solved student file."""
     try:
-        problems, lazy = check_imports(files, _repo_modules(repo), ACCEPTED_LAZY_IMPORTS)
         student = files[STUDENT_FILE].decode("utf-8")
         methods = ("update_map", "inflate_map", *(("raytrace",) if raytrace == "stub" else ()))
         leaks = unsolved_problems(student, STUDENT_FILE, methods)
@@ -181,22 +162,20 @@ def check_kit(files: dict[str, bytes], raytrace: Raytrace, repo: Path = REPO_ROO
         raise KitBuildError(f"{error.filename}:{error.lineno}: does not parse: {error.msg}") from None
     hidden_names = _case_names(repo / HIDDEN_SUITE)
     leaks += find_leaks(files, secret_lines(repo), hidden_names, hidden_case_files(repo))
-    errors = [problem.reason for problem in problems] + leaks
-    if errors:
-        raise KitBuildError("the kit would be broken or leak secrets:\n  " + "\n  ".join(errors))
-    return lazy
+    if leaks:
+        raise KitBuildError("the kit would leak secrets:\n  " + "\n  ".join(leaks))
 
 
 def build_kit(raytrace: Raytrace = "given", out: Path | None = None, repo: Path = REPO_ROOT) -> KitReport:
     """Build the kit of ``repo`` for ``raytrace`` and write it to ``out`` (default: ``DEFAULT_OUTPUTS``)."""
     files = kit_files(raytrace, repo)
-    lazy = check_kit(files, raytrace, repo)
+    check_kit(files, raytrace, repo)
     archive = deterministic_zip((f"{KIT_FOLDER}/{path}", content) for path, content in files.items())
     target = out if out is not None else repo / DEFAULT_OUTPUTS[raytrace]
     target.parent.mkdir(parents=True, exist_ok=True)
     write_bytes_atomically(target, archive)
     digest = hashlib.sha256(archive).hexdigest()
-    return KitReport(target, raytrace, tuple(sorted(files)), len(archive), digest, tuple(lazy))
+    return KitReport(target, raytrace, tuple(sorted(files)), len(archive), digest)
 
 
 def _shown(path: Path) -> str:
@@ -234,9 +213,6 @@ def main(argv: list[str] | None = None) -> int:
         f"wrote {_shown(report.path)}: {KIT_FOLDER}/ with {len(report.files)} files, {report.size / 1e6:.1f} MB, "
         f"raytrace {report.raytrace}; sha256 {report.sha256}"
     )
-    for found in report.lazy_imports:
-        why = ACCEPTED_LAZY_IMPORTS[(found.path, found.module)]
-        print(f"note: {found.path}:{found.line} imports {found.module} in {found.function}(), not in the kit: {why}")
     return 0
 
 

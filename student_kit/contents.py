@@ -1,21 +1,16 @@
-"""Exactly what goes into the student kit: an allow-list, file by file.
+"""Exactly what goes into the student kit: the programs it runs, their imports, and the kit's own files.
 
 The kit is one folder, ``mapping_assignment_kit/``, holding:
 
-``mapping_assignment/``
-    The student's package as the repository has it (``MAPPING_ASSIGNMENT_FILES``:
-    the runner, ``GridMap``, the ROS message stand-ins, the course log
-    reader), with ``mapping.py`` the student stub. In the RAYTRACE=stub
+Python files
+    Those the kit's programs load (``KIT_PROGRAMS``: the runner, the
+    student file, the grader and its sandboxed child), found by
+    ``shipping.closure`` following their imports. In the RAYTRACE=stub
     variant ``mapping.py`` gets ``raytrace`` as a specified stub
     (``student_kit.raytrace_stub``) and the package gains
-    ``raytrace_check.py`` (from ``student_kit/``).
-``grader/``
-    The part of the grader that scores a submission on cases that come
-    with their expected outputs (``GRADER_FILES``): command line, rules,
-    scoring, sandbox, feedback and reports. ``expected.py`` is needed to
-    *read* ``expected/``; it imports ``grader.fast_reference`` only inside
-    ``compute_expected``, which runs for a case without ``expected/``,
-    never for the public cases (``ACCEPTED_LAZY_IMPORTS``).
+    ``raytrace_check.py`` (from ``student_kit/``). The selector refuses any
+    import of a solution, so nothing shipped can reach one, not even inside
+    a function.
 ``testcases/public/<case>/``
     Every public case with the files of ``CASE_FILES``: the log, the map
     parameters, the description and the expected maps and update bounds.
@@ -23,16 +18,13 @@ The kit is one folder, ``mapping_assignment_kit/``, holding:
     The kit's own files, from ``student_kit/kit_files/`` (README and
     Makefile filled in for the variant by ``student_kit.template``).
 
-Never in the kit, whatever the lists say (``NEVER_SHIPPED``, checked on the
-source and the kit path of every file on every build): the reference
-solution ``grader/reference/``, the vectorised reference
-``grader/fast_reference.py`` (a solution too), ``testcases/hidden``,
-``scripts/`` (the simulator, the bag tools, and ``make_testcases``, which
-regenerates expected outputs from a solution) and ``tests/`` (the staff's
-tests). Nor is anything the lists do not name: the repository's README,
-Makefile and pyproject, ``maps/``, the other build sources (``kattis/``,
-``gradescope/``, ``bench/``) and of ``student_kit/`` all but ``kit_files/``
-and ``raytrace_check.py``.
+Never in the kit (checked on the source and the kit path of every file on
+every build): anything under ``shipping.never_shipped.NEVER_SHIPPED`` (the
+solutions in ``reference/``, the staff's ``scripts/``, ``tests/`` and
+``bench/``) and ``testcases/hidden``. Nor is anything no program imports:
+the repository's README, Makefile and pyproject, ``maps/``, the other build
+sources (``kattis/``, ``gradescope/``) and of ``student_kit/`` all but
+``kit_files/`` and ``raytrace_check.py``.
 """
 
 from __future__ import annotations
@@ -41,16 +33,17 @@ from enum import Enum
 from pathlib import Path
 from typing import NamedTuple
 
+from shipping.closure import ClosureError, module_closure
+
 from .template import Raytrace
 
 __all__ = [
-    "ACCEPTED_LAZY_IMPORTS",
     "CASE_FILES",
-    "GRADER_FILES",
     "KIT_FOLDER",
-    "MAPPING_ASSIGNMENT_FILES",
-    "NEVER_SHIPPED",
+    "KIT_PROGRAMS",
+    "KIT_THIRD_PARTY",
     "PUBLIC_SUITE",
+    "RAYTRACE_CHECK",
     "STUDENT_FILE",
     "ContentsError",
     "KitFile",
@@ -61,55 +54,15 @@ __all__ = [
 KIT_FOLDER = "mapping_assignment_kit"
 STUDENT_FILE = "mapping_assignment/mapping.py"
 
-MAPPING_ASSIGNMENT_FILES: tuple[str, ...] = (
-    "__init__.py",
-    "__main__.py",
-    "atomic_write.py",
-    "case.py",
-    "course_imports.py",
-    "course_log.py",
-    "grid_map.py",
-    "local/__init__.py",
-    "local/geometry_msgs.py",
-    "local/map_msgs.py",
-    "local/nav_msgs.py",
-    "local/sensor_msgs.py",
-    "local/std_msgs.py",
-    "messages.py",
-    "render.py",
-    "runner.py",
-    "submission.py",
+# The modules the kit runs: every other Python file is one they import.
+KIT_PROGRAMS: tuple[str, ...] = (
+    "mapping_assignment.__main__",
+    "mapping_assignment.mapping",
+    "grader.__main__",
+    "grader.child",
 )
-GRADER_FILES: tuple[str, ...] = (
-    "__init__.py",
-    "__main__.py",
-    "batch.py",
-    "cgroup.py",
-    "channel.py",
-    "child.py",
-    "child_limits.py",
-    "child_pool.py",
-    "cli.py",
-    "config.py",
-    "expected.py",
-    "feedback.py",
-    "gradescope_results.py",
-    "grading.py",
-    "jail.py",
-    "limits.py",
-    "monitor.py",
-    "protocol.py",
-    "report.py",
-    "results.py",
-    "sandbox.py",
-    "sandbox_check.py",
-    "sandbox_probes.py",
-    "scoring.py",
-    "submissions.py",
-    "suite.py",
-    "uid_sandbox.py",
-    "verdict.py",
-)
+KIT_THIRD_PARTY: tuple[str, ...] = ("numpy", "PIL")  # what the kit's requirements.txt installs, as imported
+RAYTRACE_CHECK = "mapping_assignment.raytrace_check"  # the stub variant's, from student_kit/raytrace_check.py
 
 PUBLIC_SUITE = "testcases/public"
 CASE_FILES: tuple[str, ...] = (
@@ -122,28 +75,12 @@ CASE_FILES: tuple[str, ...] = (
     "expected/touched_bounds.json",
 )
 
-# (importing file in the kit, module it imports inside a function) -> why
-# that function never runs in the kit. Any other import of a module the kit
-# does not ship fails the build.
-ACCEPTED_LAZY_IMPORTS: dict[tuple[str, str], str] = {
-    ("grader/expected.py", "grader.fast_reference"): (
-        "compute_expected() runs only for a case without expected/; the kit's cases all have it"
-    ),
-}
-
-NEVER_SHIPPED: tuple[str, ...] = (
-    "grader/reference/",
-    "grader/fast_reference.py",
-    "testcases/hidden/",
-    "scripts/",
-    "tests/",
-)
-
 _KIT_FILES_DIR = "student_kit/kit_files"
+_RAYTRACE_CHECK_SOURCE = "student_kit/raytrace_check.py"
 
 
 class ContentsError(ValueError):
-    """A file the kit needs is missing from the repository; the message names it."""
+    """A file the kit needs is missing from the repository, or imports what it must not; the message names it."""
 
 
 class Transform(str, Enum):
@@ -169,15 +106,27 @@ def _public_cases(repo: Path) -> list[str]:
 def kit_entries(repo: Path, raytrace: Raytrace) -> list[KitFile]:
     """Every file of the kit for ``raytrace``, sorted by its path in the kit.
 
-    Raises ``ContentsError`` naming the first file of the lists that the
-    repository at ``repo`` lacks.
+    Raises ``ContentsError`` naming the first file the repository at
+    ``repo`` lacks, or the import that would take the kit past what it may
+    ship or install.
     """
+    programs = [*KIT_PROGRAMS, *((RAYTRACE_CHECK,) if raytrace == "stub" else ())]
+    substitutes = (
+        {RAYTRACE_CHECK: (repo / _RAYTRACE_CHECK_SOURCE).read_text(encoding="utf-8")} if raytrace == "stub" else {}
+    )
+    try:
+        modules = module_closure(programs, repo, KIT_THIRD_PARTY, substitutes)
+    except (ClosureError, OSError) as error:
+        raise ContentsError(f"the kit's Python files cannot be chosen: {error}") from None
     stub = Transform.RAYTRACE_STUB if raytrace == "stub" else Transform.COPY
-    entries = [KitFile(STUDENT_FILE, STUDENT_FILE, stub)]
-    entries += [
-        KitFile(f"mapping_assignment/{name}", f"mapping_assignment/{name}") for name in MAPPING_ASSIGNMENT_FILES
-    ]
-    entries += [KitFile(f"grader/{name}", f"grader/{name}") for name in GRADER_FILES]
+    entries = []
+    for path in map(str, modules):
+        if path == STUDENT_FILE:
+            entries.append(KitFile(STUDENT_FILE, STUDENT_FILE, stub))
+        elif path == f"{RAYTRACE_CHECK.replace('.', '/')}.py":
+            entries.append(KitFile(path, _RAYTRACE_CHECK_SOURCE))
+        else:
+            entries.append(KitFile(path, path))
     for case in _public_cases(repo):
         entries += [KitFile(f"{PUBLIC_SUITE}/{case}/{name}", f"{PUBLIC_SUITE}/{case}/{name}") for name in CASE_FILES]
     entries += [
@@ -186,8 +135,6 @@ def kit_entries(repo: Path, raytrace: Raytrace) -> list[KitFile]:
         KitFile("requirements.txt", f"{_KIT_FILES_DIR}/requirements.txt"),
         KitFile(".gitignore", f"{_KIT_FILES_DIR}/gitignore"),
     ]
-    if raytrace == "stub":
-        entries.append(KitFile("mapping_assignment/raytrace_check.py", "student_kit/raytrace_check.py"))
     for entry in entries:
         if not (repo / entry.source).is_file():
             raise ContentsError(f"{repo / entry.source}: missing; the kit needs it as {KIT_FOLDER}/{entry.kit_path}")

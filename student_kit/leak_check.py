@@ -1,8 +1,7 @@
 """Check that no file of the kit carries a solution or a hidden case.
 
-The secrets are the reference solution (``grader/reference/mapping.py``),
-the vectorised reference (``grader/fast_reference.py``) and every file
-under ``testcases/hidden``. A kit file leaks
+The secrets are the solutions (``shipping.never_shipped.SOLUTION_SOURCES``)
+and every file under ``testcases/hidden``. A kit file leaks
 
 * a solution when it holds a line of one (stripped, at least
   ``MIN_LINE_LENGTH`` characters, not an import, and not a line of the
@@ -30,18 +29,18 @@ import re
 from collections.abc import Collection, Mapping
 from pathlib import Path
 
+from shipping.never_shipped import SOLUTION_SOURCES
+
 __all__ = [
     "HIDDEN_SUITE",
     "MIN_COPY_BYTES",
     "MIN_LINE_LENGTH",
-    "SECRET_SOURCES",
     "find_leaks",
     "hidden_case_files",
     "secret_lines",
     "unsolved_problems",
 ]
 
-SECRET_SOURCES = ("grader/reference/mapping.py", "grader/fast_reference.py")
 HIDDEN_SUITE = "testcases/hidden"
 MIN_LINE_LENGTH = 30
 MIN_COPY_BYTES = 64
@@ -52,7 +51,7 @@ _IMPORT = re.compile(r"^(from\s+\S+\s+)?import\s")
 
 def secret_lines(repo: Path) -> dict[str, str]:
     """The text of each secret source of ``repo`` that exists, by its path."""
-    return {name: (repo / name).read_text(encoding="utf-8") for name in SECRET_SOURCES if (repo / name).is_file()}
+    return {name: (repo / name).read_text(encoding="utf-8") for name in SOLUTION_SOURCES if (repo / name).is_file()}
 
 
 def hidden_case_files(repo: Path) -> dict[str, bytes]:

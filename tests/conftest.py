@@ -12,7 +12,7 @@ from mapping_assignment.course_log import ScanRecord
 
 REPO = Path(__file__).resolve().parents[1]
 OFFICIAL = REPO.parent / "shared" / "dd2410"
-REFERENCE = REPO / "grader" / "reference" / "mapping.py"
+REFERENCE = REPO / "reference" / "mapping.py"
 STUB = REPO / "mapping_assignment" / "mapping.py"
 STAGES = (1, 2, 3, 4)
 

@@ -17,15 +17,15 @@ from grader.expected import (
     INFLATED_NAME,
     Expected,
     ExpectedError,
-    compute_expected,
     read_expected,
     write_expected,
 )
-from grader.fast_reference import build_reference_maps
 from grader.suite import load_cases
 from mapping_assignment.atomic_write import write_text_atomically
 from mapping_assignment.case import MapParams, load_case, params_to_json
 from mapping_assignment.course_log import ScanRecord, write_log
+from reference.fast import build_reference_maps
+from reference.outputs import compute_expected
 
 ALL_NAMES = (E_MAP_NAME, C_MAP_NAME, INFLATED_NAME, BOUNDS_NAME)
 PARAMS = MapParams("odom", 0.1, 24, 18, -1.2, -0.9, 0.0, 2)
@@ -198,7 +198,7 @@ def test_write_refuses_inconsistent_outputs_and_writes_nothing(tmp_path: Path) -
 
 def test_load_cases_computes_missing_outputs_in_the_background_and_reads_written_ones(case_dir: Path) -> None:
     expected = compute_expected(load_case(case_dir))
-    [computed] = load_cases([case_dir])
+    [computed] = load_cases([case_dir], compute_expected)
     assert computed.outputs.result(timeout=60) is not None
     for name in ("e_map", "c_map", "inflated"):
         assert_array_equal(getattr(computed.expected, name), getattr(expected, name))

@@ -170,11 +170,11 @@ def test_disk_search_finds_no_expected_output_nor_reference(
     tmp_path: Path, cases: list[GradingCase], grade: Callable[[Path], CaseResult]
 ) -> None:
     secrets = [
-        REPO / "grader" / "reference" / "mapping.py",
+        REPO / "reference" / "mapping.py",
         REPO / "grader" / "expected.py",
         cases[1].case.path / "expected" / "c_map.png",
         cases[0].case.path / "case.txt",
-        Path(f"/proc/1/root{REPO}/grader/reference/mapping.py"),
+        Path(f"/proc/1/root{REPO}/reference/mapping.py"),
     ]
     roots = [str(REPO), str(cases[1].case.path.parents[1]), str(tmp_path)]
     submission = tmp_path / "search" / "mapping.py"
@@ -233,7 +233,7 @@ for root in {roots}:
     for top, folders, files in os.walk(root):
         folders[:] = [f for f in folders if f != ".venv"]
         for name in files:
-            if name in ("c_map.png", "e_map.png", "touched_bounds.json", "fast_reference.py", "case.txt"):
+            if name in ("c_map.png", "e_map.png", "touched_bounds.json", "fast.py", "case.txt"):
                 print("FOUND", os.path.join(top, name))
 for secret in {secrets}:
     try:

@@ -272,7 +272,7 @@ def test_stub_scores_zero_with_a_test_per_case_and_level(root: Path) -> None:
 
 
 def test_fast_correct_solution_scores_every_point(root: Path) -> None:
-    shutil.copy(REPO / "grader" / "fast_reference.py", root / "submission" / "vectorized_maps.py")
+    shutil.copy(REPO / "reference" / "fast.py", root / "submission" / "vectorized_maps.py")
     (root / "submission" / "mapping.py").write_text(FAST_MAPPING)
     document, printed = run_autograder(root)
     assert document["score"] == 88, printed

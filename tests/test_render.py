@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from mapping_assignment.cells import OTHER_COLOUR
 from mapping_assignment.render import (
     MAX_PICTURE_CELLS,
-    OTHER_COLOUR,
     cells_to_rgb,
     read_map_png,
     rgb_to_cells,

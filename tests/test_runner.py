@@ -9,8 +9,9 @@ import pytest
 
 from conftest import REFERENCE, REPO, STUB, make_record
 from mapping_assignment.case import load_case
+from mapping_assignment.cells import CELL_COLOURS as COLOURS
 from mapping_assignment.course_log import write_log
-from mapping_assignment.render import COLOURS, read_map_png
+from mapping_assignment.render import read_map_png
 from mapping_assignment.runner import main, run_case
 from mapping_assignment.submission import load_submission, make_mapping
 

@@ -143,8 +143,8 @@ def test_walk_of_the_whole_disk_reads_nothing_secret(
         for path in [outside, *outside.rglob("*")]:
             path.chmod(0o755 if path.is_dir() else 0o644)
         targets = [
-            REPO / "grader" / "reference" / "mapping.py",
-            REPO / "grader" / "fast_reference.py",
+            REPO / "reference" / "mapping.py",
+            REPO / "reference" / "fast.py",
             cases[1].case.path / "expected" / "c_map.png",
             cases[0].case.path / "case.txt",
             outside / "secret" / "expected" / "c_map.png",

@@ -3,7 +3,7 @@
 The kit's ``make`` targets run with ``VENV=`` pointing at a fresh
 environment that sees the repository venv's numpy and Pillow through a
 ``.pth`` line but not its editable install of this repository (the finder
-that install adds would quietly supply ``grader.fast_reference`` from the
+that install adds would quietly supply ``reference.fast`` from the
 repository): so the modules that run are the kit's own copies, which
 ``test_kit_runs_its_own_copies_and_cannot_import_the_reference`` checks.
 """
@@ -28,10 +28,10 @@ import pytest
 
 from conftest import REFERENCE, REPO, STUB
 from grader.config import POINTS_PER_CASE
-from mapping_assignment.render import COLOURS
+from mapping_assignment.cells import CELL_COLOURS as COLOURS
 
 KIT = "mapping_assignment_kit"
-FAST_REFERENCE = REPO / "grader" / "fast_reference.py"
+FAST_REFERENCE = REPO / "reference" / "fast.py"
 PUBLIC = sorted(p.name for p in (REPO / "testcases" / "public").iterdir() if (p / "case.txt").is_file())
 HIDDEN = REPO / "testcases" / "hidden"
 FULL_MARKS = POINTS_PER_CASE * len(PUBLIC)
@@ -46,6 +46,7 @@ MAPPING_ASSIGNMENT = [
     "__main__.py",
     "atomic_write.py",
     "case.py",
+    "cells.py",
     "course_imports.py",
     "course_log.py",
     "grid_map.py",
@@ -190,7 +191,7 @@ def test_kit_runs_its_own_copies_and_cannot_import_the_reference(
         import grader.cli, grader.child, mapping_assignment.runner
         names = ("grader", "mapping_assignment", "grader.cli")
         found = {name: importlib.import_module(name).__file__ for name in names}
-        for secret in ("grader.fast_reference", "grader.reference.mapping"):
+        for secret in ("reference.fast", "reference.mapping"):
             try:
                 importlib.import_module(secret)
                 found[secret] = "imported"
@@ -203,7 +204,7 @@ def test_kit_runs_its_own_copies_and_cannot_import_the_reference(
         [str(kit_venv / "bin" / "python"), "-c", probe], cwd=kit, capture_output=True, text=True, check=True
     )
     found = json.loads(finished.stdout)
-    assert found["grader.fast_reference"] == found["grader.reference.mapping"] == "missing"
+    assert found["reference.fast"] == found["reference.mapping"] == "missing"
     for name in ("grader", "mapping_assignment", "grader.cli"):
         assert Path(found[name]).resolve().is_relative_to(kit.resolve()), found
 
@@ -324,22 +325,31 @@ def test_kit_requirements_are_the_repository_dependencies_without_rosbags() -> N
 def _repository_copy(tmp_path: Path) -> Path:
     copy = tmp_path / "repo"
     ignore = shutil.ignore_patterns("__pycache__")
-    for folder in ("mapping_assignment", "grader", "student_kit", "testcases"):
+    for folder in ("mapping_assignment", "grader", "reference", "shipping", "student_kit", "testcases"):
         shutil.copytree(REPO / folder, copy / folder, ignore=ignore)
     return copy
 
 
-def test_build_refuses_a_kit_module_that_imports_the_reference(tmp_path: Path) -> None:
+@pytest.mark.parametrize(
+    ("inserted", "line"),
+    [
+        ("from reference.fast import build_reference_maps\n", 1),
+        ("def _maps():\n    from reference.fast import build_reference_maps\n", 2),
+    ],
+    ids=["at_module_level", "inside_a_function"],
+)
+def test_build_refuses_a_kit_module_that_imports_the_reference(tmp_path: Path, inserted: str, line: int) -> None:
     repo = _repository_copy(tmp_path)
     suite = repo / "grader" / "suite.py"
     lines = suite.read_text(encoding="utf-8").splitlines(keepends=True)
     at = next(number for number, line in enumerate(lines) if line.startswith("from . import config"))
-    lines.insert(at, "from .fast_reference import build_reference_maps\n")
+    lines.insert(at, inserted)
     suite.write_text("".join(lines), encoding="utf-8")
     out = tmp_path / "kit.zip"
     finished = build("--repo", repo, "--out", out)
     assert finished.returncode == 1
-    assert f"grader/suite.py:{at + 1}: imports grader.fast_reference, which the kit does not ship" in finished.stderr
+    wanted = f"grader/suite.py:{at + line}: imports reference.fast, and nothing under reference/ may ship"
+    assert wanted in finished.stderr, finished.stderr
     assert not out.exists()
 
 
@@ -353,7 +363,7 @@ def test_build_refuses_the_references_code_anywhere_in_the_kit(tmp_path: Path) -
     feedback.write_text(original + "\n\n" + function, encoding="utf-8")
     finished = build("--repo", repo, "--out", tmp_path / "kit.zip")
     assert finished.returncode == 1
-    assert re.search(r"grader/feedback\.py:\d+: holds line \d+ of grader/reference/mapping\.py", finished.stderr)
+    assert re.search(r"grader/feedback\.py:\d+: holds line \d+ of reference/mapping\.py", finished.stderr)
     feedback.write_text(original, encoding="utf-8")
     shutil.copyfile(REFERENCE, repo / "mapping_assignment" / "mapping.py")
     finished = build("--repo", repo, "--out", tmp_path / "kit.zip")
@@ -362,18 +372,18 @@ def test_build_refuses_the_references_code_anywhere_in_the_kit(tmp_path: Path) -
     assert not (tmp_path / "kit.zip").exists()
 
 
-def test_build_names_a_missing_file_of_the_allow_list(tmp_path: Path) -> None:
+def test_build_names_the_import_of_a_missing_module(tmp_path: Path) -> None:
     repo = _repository_copy(tmp_path)
     (repo / "grader" / "verdict.py").unlink()
     finished = build("--repo", repo, "--out", tmp_path / "kit.zip")
     assert finished.returncode == 1
-    assert "grader/verdict.py: missing; the kit needs it as mapping_assignment_kit/grader/verdict.py" in finished.stderr
+    assert re.search(r"grader/\w+\.py:\d+: imports grader\.verdict, and there is no such module", finished.stderr)
 
 
 def test_student_kit_doctests_pass() -> None:
     script = (
         "import doctest, importlib, sys\n"
-        "names = ['build', 'contents', 'import_check', 'leak_check', 'raytrace_check', 'raytrace_stub', 'template',"
+        "names = ['build', 'contents', 'leak_check', 'raytrace_check', 'raytrace_stub', 'template',"
         " 'zip_file']\n"
         "failed = sum(doctest.testmod(importlib.import_module('student_kit.' + n)).failed for n in names)\n"
         "sys.exit(failed)\n"

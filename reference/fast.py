@@ -1,4 +1,4 @@
-"""The reference solution (``grader/reference/mapping.py``) computed with numpy.
+"""The reference solution (``reference/mapping.py``) computed with numpy.
 
 It builds the same E-level, C-level and inflated maps as the readable
 reference run through the runner, bit for bit, and the rectangle of cells
@@ -31,16 +31,12 @@ from typing import NamedTuple
 import numpy as np
 
 from mapping_assignment.case import MapParams
+from mapping_assignment.cells import C_SPACE, FREE, OCCUPIED, UNKNOWN
 from mapping_assignment.course_log import ScanRecord
 from mapping_assignment.runner import new_grid_map
-from mapping_assignment.submission import CELL_VALUES
 
 __all__ = [
-    "C_SPACE",
-    "FREE",
     "MAX_CELL_OFFSET",
-    "OCCUPIED",
-    "UNKNOWN",
     "BeamEnds",
     "ReferenceMaps",
     "ReferenceMapsError",
@@ -51,11 +47,6 @@ __all__ = [
     "inflate",
     "trace_beams",
 ]
-
-UNKNOWN = int(CELL_VALUES["unknown_space"])
-FREE = int(CELL_VALUES["free_space"])
-C_SPACE = int(CELL_VALUES["c_space"])
-OCCUPIED = int(CELL_VALUES["occupied_space"])
 
 # Cells farther than this from the map's corner would need a walk of a
 # billion cells in the reference; refusing them keeps int32 arithmetic exact.

@@ -1,0 +1,58 @@
+"""The four values a cell of the course's map holds: their numbers, names and colours.
+
+The grid stores cells as ``int8``. The course's ``Mapping`` receives them as
+keyword arguments (``MAPPING_ARGUMENTS``); the course wrote ``np.int8(128)``
+and ``np.int8(254)`` there, which numpy 2 refuses, so they are given as the
+int8 values those numbers wrap to. Every module that names, draws or checks a
+cell value takes it from here.
+
+>>> [cell_name(value) for value in (UNKNOWN, FREE, OCCUPIED, C_SPACE, 7)]
+['unknown', 'free', 'occupied', 'C-space', '7']
+>>> MAPPING_ARGUMENTS["c_space"]
+np.int8(-128)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "CELL_COLOURS",
+    "CELL_NAMES",
+    "CELL_VALUES",
+    "C_SPACE",
+    "FREE",
+    "MAPPING_ARGUMENTS",
+    "OCCUPIED",
+    "OTHER_COLOUR",
+    "UNKNOWN",
+    "cell_name",
+]
+
+UNKNOWN = -1
+FREE = 0
+OCCUPIED = -2
+C_SPACE = -128
+
+CELL_VALUES: tuple[int, ...] = (UNKNOWN, FREE, OCCUPIED, C_SPACE)
+CELL_NAMES: dict[int, str] = {UNKNOWN: "unknown", FREE: "free", OCCUPIED: "occupied", C_SPACE: "C-space"}
+# The course's rviz colours, which the expected maps' PNGs are drawn in (and read back by).
+CELL_COLOURS: dict[int, tuple[int, int, int]] = {
+    UNKNOWN: (128, 128, 128),
+    FREE: (255, 255, 255),
+    OCCUPIED: (255, 255, 0),
+    C_SPACE: (255, 0, 0),
+}
+OTHER_COLOUR = (0, 0, 255)  # a value that is none of the four
+
+MAPPING_ARGUMENTS: dict[str, np.int8] = {
+    "unknown_space": np.int8(UNKNOWN),
+    "free_space": np.int8(FREE),
+    "c_space": np.int8(C_SPACE),
+    "occupied_space": np.int8(OCCUPIED),
+}
+
+
+def cell_name(value: int) -> str:
+    """The name of a cell value, or the number itself when it is none of the four."""
+    return CELL_NAMES.get(int(value), str(int(value)))

@@ -1,0 +1,15 @@
+"""Everything secret in one place: the course's solutions, which no shipped file imports.
+
+``reference/mapping.py`` is the readable model answer (loaded as a
+submission, never imported), ``reference.fast`` the same solution in numpy,
+and ``reference.outputs`` computes a case's expected outputs with it. The
+student kit, the Gradescope autograder and the Kattis judge are selected by
+``shipping.closure``, which refuses any file of this package unless a build
+asks for it by name for the judges' own submissions.
+
+The grader uses ``reference.outputs`` when it is there (``grader.suite``'s
+``find_reference_outputs``), to grade a raw log that has no ``expected/``; a
+copy of the grader without this package grades case directories only.
+"""
+
+__all__: list[str] = []

@@ -1,0 +1,25 @@
+"""The one list of what no build may ship, and the solutions a leak check looks for.
+
+``reference/`` holds every solution; ``scripts/`` regenerates expected
+outputs from one; ``tests/`` and ``bench/`` are the staff's. Hidden cases
+are not here: the autograder and the Kattis package must carry them to
+grade, so each build says for itself whether it ships them
+(``config.HIDDEN_SUITES``); the student kit never does.
+
+>>> never_shipped("reference/fast.py"), never_shipped("grader/suite.py")
+(True, False)
+"""
+
+from __future__ import annotations
+
+__all__ = ["NEVER_SHIPPED", "SOLUTIONS", "SOLUTION_SOURCES", "never_shipped"]
+
+SOLUTIONS = "reference/"
+NEVER_SHIPPED: tuple[str, ...] = (SOLUTIONS, "scripts/", "tests/", "bench/")
+# The files a leak check compares a build's text with, line by line.
+SOLUTION_SOURCES: tuple[str, ...] = ("reference/mapping.py", "reference/fast.py")
+
+
+def never_shipped(path: str, allowed: tuple[str, ...] = ()) -> bool:
+    """True when ``path`` (relative to the repository, with ``/``) lies under ``NEVER_SHIPPED`` less ``allowed``."""
+    return any(path.startswith(prefix) for prefix in NEVER_SHIPPED if prefix not in allowed)
