@@ -1,4 +1,4 @@
-"""The bench's table and ``results.md``: one row per figure, medians, with the issue's targets."""
+"""The bench's table and ``results.md``: one row per figure, medians, each with the kit's target for it."""
 
 from __future__ import annotations
 
@@ -55,7 +55,7 @@ def _met(ok: bool, quick: bool) -> str:
 
 
 def table_rows(results: BenchResults) -> list[Row]:
-    """The rows of the table, in the order the issue lists the measures."""
+    """The rows of the table: speed of the runner and the reference, then the grader's costs."""
     quick = results.quick
     rows: list[Row] = []
     reference = results.reference
@@ -409,7 +409,7 @@ def _verdict_lines(rows: list[Row], quick: bool) -> list[str]:
         return []
     missed = [row for row in rows if row[4] == "**no**"]
     if not missed:
-        return ["Every target of the issue is met in this run.", ""]
+        return ["Every target is met in this run.", ""]
     lines = ["Targets not met in this run:", ""]
     lines += [f"- {measure.split(';')[0]}: {median}, target {target}" for measure, median, _, target, _ in missed]
     return [*lines, ""]

@@ -19,12 +19,12 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import NamedTuple
 
-from grader.channel import ScanFrame
 from grader.jail import SandboxMode
 from grader.monitor import RunStatus
 from grader.sandbox import Limits, SubmissionFiles, run_in_sandbox
 from grader.submissions import find_submissions
 from mapping_assignment.case import Case, load_case
+from mapping_assignment.run_facts import ScanFrame
 
 from .sandbox_modes import BASELINE, JAIL, bubblewrap_version
 from .timing import Timing, time_alternating

@@ -70,7 +70,7 @@ JAIL_SITE = "/kit/site"  # the third-party packages the kit imports
 JAIL_WORKDIR = "/tmp/submission"  # the submission's directory inside the jail
 JAIL_UID = 1000  # the submission's uid and gid inside the jail
 # The child's side of the grader: what a run needs to report, nothing that scores.
-JAIL_GRADER_MODULES = ("__init__.py", "channel.py", "child.py", "child_limits.py", "config.py")
+JAIL_GRADER_MODULES = ("__init__.py", "child.py", "child_limits.py", "config.py")
 # The whole environment inside the jail: one BLAS thread, so numpy starts no threads of its own.
 JAIL_ENVIRONMENT = {
     "LANG": "C.UTF-8",

@@ -26,7 +26,8 @@ from collections.abc import Callable
 from enum import Enum
 from typing import NamedTuple
 
-from .channel import ChannelError, DoneFrame, FailFrame, FrameReader, HelloFrame
+from mapping_assignment.run_facts import ChannelError, DoneFrame, FailFrame, FrameReader, HelloFrame
+
 from .limits import Limits
 from .protocol import Collector
 

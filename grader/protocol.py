@@ -5,7 +5,7 @@ frames while it loads the submission, then exactly one scan frame per scan
 in order, then done; a fail frame may end it anywhere. ``Collector`` keeps
 what arrived and where the run is (its ``phase``, for the verdict's text),
 and raises ``ChannelError`` at the first frame out of order. Decoding the
-bytes into frames is ``grader.channel``'s job; watching the process is
+bytes into frames is ``mapping_assignment.run_facts``'s job; watching the process is
 ``grader.monitor``'s.
 """
 
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from .channel import ChannelError, DoneFrame, FailFrame, HelloFrame, PhaseFrame, ScanFrame
+from mapping_assignment.run_facts import ChannelError, DoneFrame, FailFrame, HelloFrame, PhaseFrame, ScanFrame
 
 __all__ = ["Collector"]
 

@@ -23,7 +23,7 @@ run is isolated in one of three modes (``grader.jail.SandboxMode``):
 
 In every mode the child gets its settings (the submission's files, the
 case's log and map, its limits) as JSON on stdin, reports over a pipe
-whose number the submission is not told (``grader.channel``), and has its
+whose number the submission is not told (``mapping_assignment.run_facts``), and has its
 stdout and stderr captured on a second pipe, kept up to ``output_kept``
 bytes, shown as output and never parsed. CPU time, address space, file
 size, processes and open files are limited inside the child, the whole
@@ -64,10 +64,10 @@ from pathlib import Path
 from typing import NamedTuple
 
 from mapping_assignment.case import LOG_NAME, Case
+from mapping_assignment.run_facts import ScanFrame
 
 from . import config, uid_sandbox
 from .cgroup import RunCgroup
-from .channel import ScanFrame
 from .jail import JAIL_KIT, JAIL_SITE, JAIL_UID, JAIL_WORKDIR, SandboxMode, jail_argv, processes_in_pid_namespace
 from .limits import Limits
 from .monitor import Monitor, SandboxRun

@@ -23,9 +23,9 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from mapping_assignment.cells import OCCUPIED
+from mapping_assignment.run_facts import ChannelError, ScanFrame, UpdateFacts
 
 from . import config
-from .channel import ChannelError, ScanFrame, UpdateFacts
 
 if TYPE_CHECKING:
     from .expected import Expected
@@ -209,8 +209,8 @@ class ScanChecker:
         def problem(reason: str, rectangle: tuple[int, int, int, int] | None = None) -> _Found:
             return _Found(scan, rectangle, reason, needed)
 
-        if update.error or update.data is None:
-            return problem(update.error or "the update could not be read")
+        if update.error:
+            return problem(update.error)
         rectangle = (update.x, update.y, update.width, update.height)
         if isinstance(changed, str):
             return problem(f"{changed}, not the case's {self.shape[1]}x{self.shape[0]}", rectangle)
@@ -220,20 +220,23 @@ class ScanChecker:
             return problem("width and height must not be negative", rectangle)
         if x < 0 or y < 0 or x + width > map_width or y + height > map_height:
             return problem(f"the rectangle reaches outside the {map_width}x{map_height} map", rectangle)
-        if update.data.size != width * height:
-            return problem(f"data holds {update.data.size} values, but width·height is {width * height}", rectangle)
+        if update.length != width * height:
+            return problem(f"data holds {update.length} values, but width·height is {width * height}", rectangle)
         if width == 0 or height == 0:
             if needed is not None:
                 return problem("the update is empty, but the scan changed cells", rectangle)
             return None
-        inside = self.cells[y : y + height, x : x + width].reshape(-1)
-        wrong = np.flatnonzero(inside != update.data)
-        if wrong.size:
-            row, column = divmod(int(wrong[0]), width)
+        if update.differing is None:  # the reader refuses this for a rectangle inside the map
+            raise ChannelError(f"scan frame {scan}: the update's data was not compared with the map")
+        if update.differing:
+            offset, value = update.first if update.first is not None else (0, 0)
+            row, column = divmod(offset, width)
             cell_x, cell_y = x + column, y + row
+            if value == self.cells[cell_y, cell_x]:
+                raise ChannelError(f"scan frame {scan}: the first differing value of the update is the map's")
             return problem(
-                f"data differs from the map after this scan in {wrong.size} of {inside.size} cells "
-                f"(first at cell ({cell_x}, {cell_y}): data {int(update.data[wrong[0]])}, map {int(inside[wrong[0]])})",
+                f"data differs from the map after this scan in {update.differing} of {width * height} cells "
+                f"(first at cell ({cell_x}, {cell_y}): data {value}, map {int(self.cells[cell_y, cell_x])})",
                 rectangle,
             )
         box = (x, y, x + width - 1, y + height - 1)

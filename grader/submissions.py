@@ -1,8 +1,9 @@
 """Find the submissions to grade and read their files once.
 
 A submission is a course-API ``mapping.py`` (any file name), or a directory
-holding one: ``mapping.py`` if it is there, else its only ``.py`` file
-that defines ``class Mapping``; the directory's other ``.py`` files are
+holding one (``mapping_assignment.submission.find_main_file``: ``mapping.py``
+if it is there, else its only ``.py`` file that defines ``class Mapping``);
+the directory's other ``.py`` files are
 copied along, so a submission may import its own modules. A directory with
 no ``.py`` file of its own is a class: each of its subdirectories is one
 student's submission, named after the subdirectory.
@@ -21,12 +22,12 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import NamedTuple
 
+from mapping_assignment.submission import MAIN_NAME, MainFileError, find_main_file, python_files
+
 from . import config
 from .sandbox import SubmissionFiles
 
-__all__ = ["Submission", "SubmissionsError", "find_submissions"]
-
-MAIN_NAME = "mapping.py"
+__all__ = ["MAIN_NAME", "Submission", "SubmissionsError", "find_submissions"]
 
 
 class SubmissionsError(ValueError):
@@ -53,10 +54,6 @@ def _read_regular(path: Path) -> bytes:
         return stream.read(config.SUBMISSION_MAX_BYTES + 1)
 
 
-def _python_files(folder: Path) -> list[Path]:
-    return sorted(p for p in folder.iterdir() if p.suffix == ".py" and p.is_file() and not p.is_symlink())
-
-
 def _digest(files: Sequence[tuple[str, bytes]]) -> str:
     hasher = hashlib.sha256()
     for name, content in files:
@@ -81,16 +78,11 @@ def _submission(name: str, main: Path, others: Sequence[Path]) -> Submission:
 
 
 def _from_folder(folder: Path, name: str) -> Submission:
-    candidates = _python_files(folder)
-    main = folder / MAIN_NAME
-    if not (main.is_file() and not main.is_symlink()):
-        defining = [p for p in candidates if b"class Mapping" in p.read_bytes()[: config.SUBMISSION_MAX_BYTES]]
-        if len(defining) != 1:
-            found = ", ".join(p.name for p in candidates) or "no .py file"
-            problem = f"no {MAIN_NAME} and no single .py file defining class Mapping in {folder} (found: {found})"
-            return Submission(name, folder, None, problem, _digest([]))
-        main = defining[0]
-    return _submission(name, main, [p for p in candidates if p != main])
+    try:
+        main = find_main_file(folder)
+    except MainFileError as error:
+        return Submission(name, folder, None, str(error), _digest([]))
+    return _submission(name, main, [p for p in python_files(folder) if p != main])
 
 
 def _name_of(path: Path) -> str:
@@ -108,7 +100,7 @@ def find_submissions(paths: Sequence[Path]) -> list[Submission]:
         if path.is_file():
             found.append(_submission(_name_of(path), path, []))
         elif path.is_dir():
-            if _python_files(path):
+            if python_files(path):
                 found.append(_from_folder(path, _name_of(path)))
                 continue
             students = sorted(p for p in path.iterdir() if p.is_dir() and not p.name.startswith((".", "__")))

@@ -5,8 +5,9 @@ cases of ``testcases/``, the kit's runner and the grader's scoring rules (see
 ``kattis.build`` and ``kattis/README.md``). The other modules are what runs on
 the judge: ``main`` (the entry point a student's ``mapping.py`` runs under),
 ``input_validator``, ``output_validator``, and what they share: the test
-case input (``case_input``), the report ``main`` writes (``report_format``,
-read back by ``report_parser``) and how a report is scored (``judging``).
+case input (``case_input``), the text the report ``main`` writes travels as
+(``report_text``; the report itself is ``mapping_assignment.run_facts``'s
+frames) and how a report is scored (``judging``).
 """
 
 __all__ = [
@@ -19,6 +20,5 @@ __all__ = [
     "main",
     "no_pictures",
     "output_validator",
-    "report_format",
-    "report_parser",
+    "report_text",
 ]

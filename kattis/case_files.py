@@ -25,8 +25,7 @@ from kattis.case_input import CaseInputError, format_case_input, parse_case_inpu
 from kattis.judging import AnswerMaps, expected_from_answer
 from kattis.main import report_run
 from kattis.output_validator import validate
-from kattis.report_format import ReportError
-from kattis.report_parser import parse_report
+from kattis.report_text import ReportError
 from mapping_assignment.case import LOG_NAME
 from mapping_assignment.cells import OCCUPIED, UNKNOWN
 from mapping_assignment.submission import SubmissionError
@@ -102,8 +101,8 @@ def case_files(case: GradingCase, scans: int | None = None, solution: Path = FAS
         raise CaseFilesError(f"{where}: {solution.name} failed in {error.phase}:\n{error.details}") from None
     answer_text = stream.getvalue()
     try:
-        answer = expected_from_answer(parse_report(answer_text, case.case.params.width * case.case.params.height))
-        points, message = validate(answer_text.encode("ascii"), answer_text)
+        answer = expected_from_answer(answer_text.encode("ascii"))
+        points, message = validate(answer_text.encode("ascii"), answer_text.encode("ascii"))
     except ReportError as error:
         raise CaseFilesError(f"{where}: the answer is not a reference's report: {error}") from None
     problems = _differences(answer, case.expected)

@@ -24,43 +24,23 @@ __all__ = ["ACCEPTED", "JUDGE_ERROR", "REPORT_START", "WRONG_ANSWER", "main", "v
 ACCEPTED = 42
 WRONG_ANSWER = 43
 JUDGE_ERROR = 1
-# The first line of every report (kattis.report_format's MAGIC and FORMAT). Output that does not start
-# so is refused before numpy and the grader's modules are imported, which take most of a run's time:
-# problemtools feeds a validator over a hundred junk files.
-REPORT_START = b"mapping-report 1\n"
-_TRUSTED_MAX_CELLS = 2**31  # the answer file is the judges' own: bounded only for sanity
+# Output that does not start as a report does is refused before numpy and the grader's modules are
+# imported, which take most of a run's time: problemtools feeds a validator over a hundred junk files.
+REPORT_START = b"mapping-report 2\n"  # kattis.report_text.MAGIC, which imports nothing heavy either
 
 
-def _map_cells(answer_text: str) -> int:
-    """The cells of the case's map, from the answer's second line (``map WIDTH HEIGHT SCANS``)."""
-    from kattis.report_format import ReportError
-
-    fields = answer_text.split("\n", 2)[1].split(" ") if answer_text.count("\n") >= 2 else []
-    if len(fields) != 4 or fields[0] != "map" or not (fields[1].isdigit() and fields[2].isdigit()):
-        raise ReportError("answer, line 2: expected 'map WIDTH HEIGHT SCANS'")
-    return int(fields[1]) * int(fields[2])
-
-
-def validate(output: bytes, answer_text: str) -> tuple[int, str]:
+def validate(output: bytes, answer_text: bytes) -> tuple[int, str]:
     """The points a report earns (0 when it is refused) and the judge message.
 
     Raises ``ReportError`` when the answer file itself is not a reference's
-    report. The output is read first: junk is refused before the answer is.
+    report.
     """
     from kattis.judging import describe_score, expected_from_answer, score_report
-    from kattis.report_format import ReportError
-    from kattis.report_parser import parse_report
+    from kattis.report_text import ReportError
 
+    answer = expected_from_answer(answer_text)
     try:
-        report = parse_report(output.decode("ascii"), _map_cells(answer_text))
-    except UnicodeDecodeError:
-        return 0, "the output is not ASCII text: not a report of the judge's main.py\n"
-    except ReportError as error:
-        return 0, f"the output is not a valid report: {error}\n"
-    answer_report = report if output == answer_text.encode("ascii") else parse_report(answer_text, _TRUSTED_MAX_CELLS)
-    answer = expected_from_answer(answer_report)
-    try:
-        score = score_report(report, answer)
+        score = score_report(output, answer)
     except ReportError as error:
         return 0, f"the output is not a valid report: {error}\n"
     return score.e + score.c, describe_score(score)
@@ -81,12 +61,11 @@ def main(argv: list[str] | None = None) -> int:
     if not output.startswith(REPORT_START):
         _write(feedback, "judgemessage.txt", "the output does not start as a report of the judge's main.py does\n")
         return WRONG_ANSWER
-    from kattis.report_format import ReportError
+    from kattis.report_text import ReportError
 
     try:
-        answer_text = answer_path.read_text(encoding="ascii")
-        points, message = validate(output, answer_text)
-    except (OSError, UnicodeDecodeError, ReportError) as error:
+        points, message = validate(output, answer_path.read_bytes())
+    except (OSError, ReportError) as error:
         print(f"judge error: the answer file {answer_path} is not a reference report: {error}", file=sys.stderr)
         return JUDGE_ERROR
     _write(feedback, "judgemessage.txt", message)

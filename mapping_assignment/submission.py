@@ -1,6 +1,8 @@
-"""Load a student's ``mapping.py`` and call it, reporting errors in its own terms.
+"""Find a student's ``mapping.py``, load it and call it, reporting errors in its own terms.
 
-The file is loaded from its path under a private module name, so any
+``find_main_file`` is the one rule every grader uses to pick the file in a
+submitted folder: ``mapping.py``, else the one ``.py`` file defining
+``class Mapping``; symbolic links never count. The file is loaded from its path under a private module name, so any
 file name works and the stub in this package never shadows it. An
 exception raised while the submission runs becomes ``SubmissionError``
 whose traceback lists only the submission's own lines.
@@ -10,7 +12,9 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import stat
 import traceback
+from collections.abc import Collection
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -18,9 +22,58 @@ from typing import Any
 from .cells import MAPPING_ARGUMENTS
 from .course_imports import install_course_modules
 
-__all__ = ["SubmissionError", "load_submission", "make_mapping", "student_traceback"]
+__all__ = [
+    "MAIN_NAME",
+    "MainFileError",
+    "SubmissionError",
+    "find_main_file",
+    "load_submission",
+    "make_mapping",
+    "python_files",
+    "student_traceback",
+]
 
 MODULE_NAME = "submitted_mapping"
+MAIN_NAME = "mapping.py"
+_MAPPING_CLASS = b"class Mapping"
+_LARGEST_SOURCE = 16 * 2**20  # bytes of a file searched for class Mapping
+
+
+class MainFileError(ValueError):
+    """A submitted folder holds no file to grade, or more than one; the message says what it holds."""
+
+
+def _is_regular(path: Path) -> bool:
+    try:
+        return stat.S_ISREG(os.lstat(path).st_mode)
+    except OSError:
+        return False
+
+
+def python_files(folder: Path, ignore: Collection[str] = ()) -> list[Path]:
+    """The ``.py`` files directly in ``folder`` that are regular files (not links), by name."""
+    return sorted(p for p in folder.iterdir() if p.suffix == ".py" and p.name not in ignore and _is_regular(p))
+
+
+def find_main_file(folder: Path, ignore: Collection[str] = ()) -> Path:
+    """The file to grade in ``folder``: ``mapping.py``, else the one ``.py`` file defining ``class Mapping``.
+
+    ``ignore`` names files that are not the student's (the judge's own
+    ``main.py``). Raises ``MainFileError`` naming what the folder holds.
+    """
+    main = folder / MAIN_NAME
+    if _is_regular(main):
+        return main
+    candidates = python_files(folder, ignore)
+    defining = []
+    for path in candidates:
+        with path.open("rb") as stream:
+            if _MAPPING_CLASS in stream.read(_LARGEST_SOURCE):
+                defining.append(path)
+    if len(defining) == 1:
+        return defining[0]
+    found = ", ".join(p.name for p in candidates) or "no .py file"
+    raise MainFileError(f"no {MAIN_NAME} and no single .py file defining class Mapping in {folder} (found: {found})")
 
 
 class SubmissionError(Exception):

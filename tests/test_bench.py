@@ -5,14 +5,9 @@ from __future__ import annotations
 import doctest
 import math
 import re
-import sys
 from pathlib import Path
 
 import pytest
-
-# bench/ is not an installed package: `python -m pytest` (make check) finds it in the current
-# directory, a bare `pytest` only with the repository put on the path.
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from bench import class_fixture, class_throughput, parse_speed, report, sandbox_modes, timing
 from bench.class_fixture import CORRECT, SOLUTION, VARIANTS, FixtureError, Variant, class_plan, variant_text

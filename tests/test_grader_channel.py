@@ -13,7 +13,13 @@ import time
 import numpy as np
 import pytest
 
-from grader.channel import (
+from grader.expected import Expected
+from grader.limits import Limits
+from grader.monitor import Monitor, RunStatus
+from grader.protocol import Collector
+from grader.scoring import ScanChecker, score_maps
+from grader.verdict import Verdict
+from mapping_assignment.run_facts import (
     MAX_HEADER_BYTES,
     ChannelError,
     DoneFrame,
@@ -28,24 +34,18 @@ from grader.channel import (
     encode_phase,
     encode_scan,
 )
-from grader.expected import Expected
-from grader.limits import Limits
-from grader.monitor import Monitor, RunStatus
-from grader.protocol import Collector
-from grader.scoring import ScanChecker, score_maps
-from grader.verdict import Verdict
 
 
 def a_run() -> bytes:
     cells = np.full((2, 3), -1, np.int8)
     cells[1, 2] = -2
-    update = {"x": 2, "y": 1, "width": 1, "height": 1}
+    update = {"x": 2, "y": 1, "width": 1, "height": 1, "length": 1, "differing": 0, "first": None}
     return b"".join(
         (
             encode_hello("n0", 2, "/tmp/submission", 0.1, {"user": "uid 7"}),
             encode_phase("creating Mapping(...)"),
-            encode_scan(0, cells, False, np.array([5]), np.array([-2], np.int8), update, bytes([254])),
-            encode_scan(1, cells, True, np.empty(0), np.empty(0, np.int8), {"error": "no update"}, b""),
+            encode_scan(0, cells, False, np.array([5]), np.array([-2], np.int8), update),
+            encode_scan(1, cells, True, np.empty(0), np.empty(0, np.int8), {"error": "no update"}),
             encode_done("n0", 2, 0.5, 0.1, cells),
         )
     )
@@ -61,13 +61,18 @@ def test_frames_survive_a_stream_cut_anywhere() -> None:
     assert kinds == [HelloFrame, PhaseFrame, ScanFrame, ScanFrame, DoneFrame]
     assert not reader.pending
     scan, full = frames[2], frames[3]
-    assert scan.update.data.tolist() == [-2] and full.full is not None and full.update.error == "no update"
+    assert (scan.update.length, scan.update.differing, scan.update.first) == (1, 0, None)
+    assert full.full is not None and full.update.error == "no update"
     assert frames[4].inflated.tolist() == [[-1, -1, -1], [-1, -1, -2]]
 
 
 def test_fail_frame_keeps_the_traceback() -> None:
     [frame] = FrameReader(10).feed(encode_fail("error", "update_map on scan 3", "Traceback ...\nValueError"))
     assert frame == FailFrame("error", "update_map on scan 3", "Traceback ...\nValueError")
+
+
+# A 2x2 map's scan frame whose update covers its bottom row; the test adds the data's facts.
+UPDATE = b'{"t":"scan","i":0,"shape":[2,2],"full":false,"changed":0,"update":{"x":0,"y":0,"width":2,"height":1,'
 
 
 @pytest.mark.parametrize(
@@ -81,6 +86,12 @@ def test_fail_frame_keeps_the_traceback() -> None:
         (b'{"t":"scan","i":0,"shape":[1000,1000],"full":true,"changed":0,"update":{"error":""}}\n', "larger"),
         (b'{"t":"scan","i":true,"shape":[1,1],"full":false,"changed":0,"update":{"error":""}}\n', "'i'"),
         (b'{"t":"scan","i":0,"shape":[2,2],"full":false,"changed":9,"update":{"error":""}}\n', "'changed'"),
+        (UPDATE + b'"length":2,"differing":null,"first":null}}\n', "could be compared with the map but was not"),
+        (UPDATE.replace(b'"x":0', b'"x":1') + b'"length":2,"differing":0,"first":null}}\n', "outside the map"),
+        (UPDATE + b'"length":2,"differing":0,"first":[0,1]}}\n', "no value differs"),
+        (UPDATE + b'"length":2,"differing":1,"first":[2,1]}}\n', "not an offset into the data"),
+        (UPDATE + b'"length":2,"differing":3,"first":[0,1]}}\n', "'differing'"),
+        (UPDATE + b'"length":3,"differing":null,"first":[0,1]}}\n', "not compared"),
     ],
 )
 def test_reader_refuses_malformed_frames(line: bytes, problem: str) -> None:
@@ -176,7 +187,7 @@ def frames_of(stream: bytes) -> list[tuple[dict, bytes]]:
 ODD_VALUES: list[object] = [
     None, True, False, 0, -1, 1, 6, 2**31, 2**62 + 1, 10**19, 0.5, -0.0, 1e308, math.inf, math.nan, "", "x", "scan",
     [], [0], [1, 1], [2, 3], [0, 10**15], [-1, 2], [1, True], [[1]], {}, {"error": "e"}, {"shape": [2, 3]},
-    {"x": 0, "y": 0, "width": 1, "height": 1, "data": 1}, {"x": "0", "data": 0},
+    {"x": 0, "y": 0, "width": 1, "height": 1, "length": 1, "differing": 1, "first": [0, 5]}, {"x": "0", "length": 0},
 ]  # fmt: skip
 ODD_BYTES = [b"[" * 40, b"{" * 12, b"]", b"}", b"9" * 30, b"1e999", b"-", b'"', b"\\", b"\\u", b"\n", b"\x00",
              b"\xff", b"null", b",", b":", b"[0,1000000000000000]", b"-0", b"1.5e", b"\n\n"]  # fmt: skip
@@ -191,7 +202,7 @@ def mutate_header(header: dict, rng: random.Random) -> dict:
     if choice < 0.15:
         del target[key]
     elif choice < 0.25:
-        target[rng.choice(["extra", "t", "error", "shape", "data"])] = rng.choice(ODD_VALUES)
+        target[rng.choice(["extra", "t", "error", "shape", "length", "differing", "first"])] = rng.choice(ODD_VALUES)
     else:
         target[key] = rng.choice(ODD_VALUES)
     return header

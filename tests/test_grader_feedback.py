@@ -7,12 +7,12 @@ from pathlib import Path
 import numpy as np
 
 from grader import config
-from grader.channel import FrameReader, encode_done, encode_scan
 from grader.expected import Expected
 from grader.feedback import score_details, write_pictures
 from grader.results import CaseMaps, CaseResult, SubmissionResult
 from grader.scoring import Checks, ScanChecker, score_maps
 from grader.verdict import Verdict
+from mapping_assignment.run_facts import FrameReader, encode_done, encode_scan
 
 SHAPE = (3, 4)  # height, width
 
@@ -54,7 +54,7 @@ def test_write_pictures_draws_all_three_pictures_of_a_map_of_the_case_size(tmp_p
 def test_whole_map_of_no_cell_scores_wa_and_gets_no_picture(tmp_path: Path) -> None:
     """From the channel to the pictures: a 5x0 map passes the reader, loses the map check and is never drawn."""
     empty = np.empty((0, 5), np.int8)
-    stream = encode_scan(0, empty, True, np.empty(0), np.empty(0, np.int8), {"error": "no update"}, b"")
+    stream = encode_scan(0, empty, True, np.empty(0), np.empty(0, np.int8), {"error": "no update"})
     stream += encode_done("n0", 1, 0.1, 0.1, np.empty((4, 0), np.int8))
     scan, done = FrameReader(max_cells=SHAPE[0] * SHAPE[1]).feed(stream)
     checker = ScanChecker(SHAPE)

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from grader import config
-from grader.channel import ChannelError, ScanFrame, UpdateFacts
-from grader.child import read_update
 from grader.expected import Expected
 from grader.scoring import ScanChecker, compare_maps, score_maps
 from mapping_assignment.local.map_msgs import OccupancyGridUpdate
+from mapping_assignment.run_facts import ChannelError, ScanFrame, UpdateFacts
+from mapping_assignment.scan_report import read_update, update_facts
 
 SHAPE = (6, 8)  # height, width
 
@@ -20,9 +20,14 @@ def frame_after(before: np.ndarray, after: np.ndarray, update: UpdateFacts, inde
     return ScanFrame(index, after.shape, None, changed, after.reshape(-1)[changed], update)
 
 
-def facts(x: int, y: int, width: int, height: int, cells: np.ndarray) -> UpdateFacts:
-    """The update of the rectangle, with the data ``cells`` holds there."""
-    return UpdateFacts(x, y, width, height, cells[y : y + height, x : x + width].reshape(-1).copy(), "")
+def facts(x: int, y: int, width: int, height: int, after: np.ndarray, data: np.ndarray | None = None) -> UpdateFacts:
+    """The update of the rectangle as a run reports it: its data (``after``'s cells there unless given) compared."""
+    if data is None:
+        data = after[max(y, 0) : y + height, max(x, 0) : x + width].reshape(-1)
+    fields = {"x": x, "y": y, "width": width, "height": height}
+    reported = update_facts(fields, np.asarray(data, np.int8).tobytes(), after)
+    first = tuple(reported["first"]) if reported["first"] is not None else None
+    return UpdateFacts(x, y, width, height, reported["length"], reported["differing"], first, "")
 
 
 def one_scan() -> tuple[np.ndarray, np.ndarray]:
@@ -60,35 +65,40 @@ def test_update_within_the_written_cells_is_valid() -> None:
 
 def test_update_reaching_outside_the_map_is_invalid() -> None:
     _, after = one_scan()
-    update = facts(3, 2, 3, 2, after)._replace(width=6)
-    assert "outside the 8x6 map" in check(update)
+    assert "outside the 8x6 map" in check(facts(3, 2, 6, 2, after))
 
 
 def test_update_with_negative_width_is_invalid() -> None:
-    assert "negative" in check(UpdateFacts(3, 2, -1, 2, np.empty(0, np.int8), ""))
+    assert "negative" in check(UpdateFacts(3, 2, -1, 2, 0, None, None, ""))
 
 
 def test_update_with_wrong_data_length_is_invalid() -> None:
     _, after = one_scan()
-    update = facts(3, 2, 3, 2, after)
-    assert "width·height is 6" in check(update._replace(data=update.data[:-1]))
+    assert "width·height is 6" in check(facts(3, 2, 3, 2, after, after[2:4, 3:6].reshape(-1)[:-1]))
 
 
 def test_update_data_that_differs_from_the_map_is_invalid() -> None:
     _, after = one_scan()
-    update = facts(3, 2, 3, 2, after)
-    data = update.data.copy()
-    data[0] = -1
-    assert "data differs from the map" in check(update._replace(data=data))
+    data = after[2:4, 3:6].reshape(-1).copy()
+    data[1] = -1
+    reason = check(facts(3, 2, 3, 2, after, data))
+    assert "data differs from the map after this scan in 1 of 6 cells" in reason
+    assert "(first at cell (4, 2): data -1, map 0)" in reason
+
+
+def test_update_claiming_a_difference_that_is_the_maps_value_is_a_false_report() -> None:
+    _, after = one_scan()
+    update = facts(3, 2, 3, 2, after)._replace(differing=1, first=(1, 0))
+    with pytest.raises(ChannelError, match="is the map's"):
+        check(update)
 
 
 def test_update_data_compares_as_int8_so_254_is_occupied() -> None:
     _, data = read_update(OccupancyGridUpdate(x=5, y=3, width=1, height=1, data=[254]), 48)
     assert data == np.array([-2], np.int8).tobytes()
     _, after = one_scan()
-    update = facts(3, 2, 3, 2, after)
-    as_ros_bytes = (update.data.astype(np.int64) % 256).astype(np.uint8).view(np.int8)
-    assert check(update._replace(data=as_ros_bytes)) == ""
+    as_ros_bytes = (after[2:4, 3:6].reshape(-1).astype(np.int64) % 256).astype(np.uint8).view(np.int8)
+    assert check(facts(3, 2, 3, 2, after, as_ros_bytes)) == ""
 
 
 def test_update_missing_a_changed_cell_is_invalid() -> None:
@@ -106,11 +116,10 @@ def test_first_invalid_update_is_the_earliest_scan_whichever_check_finds_it() ->
     checker = ScanChecker(SHAPE)
     # Scan 0 reaches beyond the reference's bounds: found only once they are known, in summary().
     checker.add(frame_after(before, after, facts(0, 0, 8, 6, after), index=0))
-    wrong = facts(3, 2, 3, 2, after)
-    data = wrong.data.copy()
+    data = after[2:4, 3:6].reshape(-1).copy()
     data[0] = 5
     # Scan 1 changes nothing and sends wrong data: found at once, in add().
-    checker.add(frame_after(after, after, wrong._replace(data=data), index=1))
+    checker.add(frame_after(after, after, facts(3, 2, 3, 2, after, data), index=1))
     touched = [(2, 1, 6, 4), (2, 1, 6, 4)]
     summary = checker.summary(touched)
     assert (summary.scans, summary.invalid) == (2, 2)
@@ -129,13 +138,14 @@ def test_summary_against_other_bounds_judges_again() -> None:
 
 
 def test_empty_update_is_invalid_when_the_scan_changed_cells() -> None:
-    assert "empty" in check(UpdateFacts(0, 0, 0, 0, np.empty(0, np.int8), ""))
+    _, after = one_scan()
+    assert "empty" in check(facts(0, 0, 0, 0, after))
 
 
 def test_empty_update_is_valid_when_nothing_changed_and_nothing_was_written() -> None:
     cells = np.full(SHAPE, -1, np.int8)
     checker = ScanChecker(SHAPE)
-    checker.add(frame_after(cells, cells, UpdateFacts(0, 0, 0, 0, np.empty(0, np.int8), "")))
+    checker.add(frame_after(cells, cells, facts(0, 0, 0, 0, cells)))
     assert checker.summary([None]).invalid == 0
 
 
@@ -148,7 +158,7 @@ def test_non_empty_update_is_invalid_when_the_reference_wrote_nothing() -> None:
 
 
 def test_unreadable_update_is_invalid_and_says_why() -> None:
-    assert check(UpdateFacts(0, 0, 0, 0, None, "update.x is a float")) == "update.x is a float"
+    assert check(UpdateFacts(0, 0, 0, 0, 0, None, None, "update.x is a float")) == "update.x is a float"
 
 
 def test_read_update_explains_wrong_types() -> None:

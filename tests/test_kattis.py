@@ -23,10 +23,10 @@ from kattis.case_input import CaseInputError, format_case_input, params_line, pa
 from kattis.judging import expected_from_answer
 from kattis.main import report_run
 from kattis.output_validator import REPORT_START, validate
-from kattis.report_format import FORMAT, MAGIC, ReportError
-from kattis.report_parser import parse_report
+from kattis.report_text import MAGIC, ReportError, report_frames, report_text
 from mapping_assignment.case import load_case
 from mapping_assignment.course_log import write_log
+from mapping_assignment.run_facts import encode_phase
 
 # Every submission but the readable model answer, which alone would take over a minute of CPU
 # on the eight cases; test_fast_and_readable_references_write_the_same_report covers it.
@@ -88,7 +88,7 @@ def test_fast_and_readable_references_write_the_same_report(small_case: Path, tm
 
 def test_answer_holds_the_cases_expected_outputs(small_case: Path) -> None:
     [case] = load_cases([small_case])
-    answer = expected_from_answer(parse_report(report_of(small_case, REFERENCE), 3600))
+    answer = expected_from_answer(report_of(small_case, REFERENCE).encode())
     assert np.array_equal(answer.c_map, case.expected.c_map)
     assert np.array_equal(answer.inflated, case.expected.inflated)
     assert np.array_equal(answer.e_map == -2, case.expected.e_map == -2)
@@ -138,50 +138,68 @@ def test_answer_holds_the_cases_expected_outputs(small_case: Path) -> None:
 def test_validator_scores_as_the_grader(small_case: Path, tmp_path: Path, name, replacements, points, message) -> None:
     submission = reference_variant(tmp_path, f"{name}.py", replacements) if replacements else REFERENCE
     answer = report_of(small_case, REFERENCE)
-    got, text = validate(report_of(small_case, submission).encode(), answer)
+    got, text = validate(report_of(small_case, submission).encode(), answer.encode())
     assert (got, message in text) == (points, True), text
 
 
 def test_stub_earns_no_point(small_case: Path) -> None:
-    assert validate(report_of(small_case, STUB).encode(), report_of(small_case, REFERENCE))[0] == 0
+    assert validate(report_of(small_case, STUB).encode(), report_of(small_case, REFERENCE).encode())[0] == 0
+
+
+def first_changed_value_unchanged(frames: bytes) -> bytes:
+    """Scan 0's frame with its first changed cell set to unknown, which it was before: a change of nothing."""
+    start = frames.index(b'{"t":"scan","i":0,')
+    end = frames.index(b"\n", start)
+    changed = json.loads(frames[start:end])["changed"]
+    at = end + 1 + 4 * changed  # after the header and the changed cells' int32 indices: their values
+    return frames[:at] + bytes([255]) + frames[at + 1 :]
 
 
 @pytest.mark.parametrize(
     ("edit", "complaint"),
     [
-        (lambda t: t[: t.index("inflated")], "the report ends where a 'inflated' record should be"),
-        (lambda t: t.replace("update 1 ", "update 2 ", 1), "expected the update of scan 1"),
+        (lambda f: f[: f.index(b'{"t":"done"')], "the report was cut short after 6 of 6 scans"),
+        (lambda f: f.replace(b'{"t":"scan","i":1,', b'{"t":"scan","i":2,', 1), "arrived where scan 1 was due"),
         (
-            lambda t: re.sub(
-                r"^(update 0 \d+ \d+ (\d+) (\d+)) same$",
-                lambda m: f"{m[1]} length {int(m[2]) * int(m[3])}",
-                t,
-                count=1,
-                flags=re.M,
-            ),
+            lambda f: f.replace(b'"differing":0,"first":null', b'"differing":null,"first":null', 1),
             "could be compared with the map but was not",
         ),
-        (lambda t: t.replace("end 6\n", "end 6\nextra\n"), "nothing may follow the end record"),
-        (  # the first cell scan 0 changed was unknown before: "changing" it to unknown changes nothing
-            lambda t: re.sub(r"^scan 0 (\d+)[fo]", lambda m: f"scan 0 {m[1]}u", t, count=1, flags=re.M),
-            "a 'changed' cell did not change",
-        ),
+        (lambda f: f + encode_phase("later"), "a frame came after the run's last frame"),
+        (first_changed_value_unchanged, "a 'changed' cell did not change"),
     ],
+    ids=["cut_short", "scans_out_of_order", "data_not_compared", "frame_after_the_end", "change_of_nothing"],
 )
 def test_validator_refuses_a_broken_or_forged_report(small_case: Path, edit, complaint: str) -> None:
-    answer = report_of(small_case, REFERENCE)
-    points, text = validate(edit(answer).encode(), answer)
+    answer = report_of(small_case, REFERENCE).encode()
+    forged = report_text(edit(report_frames(answer))).encode()
+    points, text = validate(forged, answer)
+    assert points == 0 and complaint in text, text
+
+
+@pytest.mark.parametrize(
+    ("edit", "complaint"),
+    [
+        (lambda t: t[: t.rindex(b"end ")], "cut short"),
+        (lambda t: t.replace(b"\n", b"\n!", 2), "not base64"),
+        (lambda t: t[: t.rindex(b"end ")] + b"end 3\n", "its last line says otherwise"),
+    ],
+    ids=["no_end_line", "not_base64", "wrong_length"],
+)
+def test_validator_refuses_text_that_is_not_a_report(small_case: Path, edit, complaint: str) -> None:
+    answer = report_of(small_case, REFERENCE).encode()
+    points, text = validate(edit(answer), answer)
     assert points == 0 and complaint in text, text
 
 
 def test_broken_answer_file_is_a_judge_error(small_case: Path) -> None:
-    answer = report_of(small_case, REFERENCE)
-    with pytest.raises(ReportError):
-        validate(answer.encode(), answer.replace(" same\n", " differs 1 0:5\n", 1))
+    answer = report_of(small_case, REFERENCE).encode()
+    frames = report_frames(answer).replace(b'"differing":0,"first":null', b'"differing":1,"first":[0,5]', 1)
+    with pytest.raises(ReportError, match="an answer must change cells in place"):
+        validate(answer, report_text(frames).encode())
 
 
 def test_quick_junk_check_agrees_with_the_format() -> None:
-    assert f"{MAGIC} {FORMAT}\n".encode() == REPORT_START
+    assert MAGIC == REPORT_START
 
 
 def test_package_layout(package: Path) -> None:
@@ -199,6 +217,7 @@ def test_package_layout(package: Path) -> None:
     include = {str(p.relative_to(package / "include/python3")) for p in (package / "include/python3").rglob("*.py")}
     assert "main.py" in include and "mapping_assignment/runner.py" in include
     assert not any("reference" in path or "expected" in path for path in include)  # no solution beside students' code
+    assert not [path for path in include if path.startswith("grader/")]  # nor any of the grader's internals
     assert not list(package.rglob("__pycache__"))
     assert json.loads(sample.split("\n", 1)[0])["frame_id"]
     assert (package.parent / "languages.yaml").read_text().count(sys.executable) == 2

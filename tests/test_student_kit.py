@@ -59,7 +59,9 @@ MAPPING_ASSIGNMENT = [
     "mapping.py",
     "messages.py",
     "render.py",
+    "run_facts.py",
     "runner.py",
+    "scan_report.py",
     "submission.py",
 ]
 GRADER = [
@@ -68,7 +70,7 @@ GRADER = [
     *(
         f"{name}.py"
         for name in (
-            "cli config scoring channel child child_limits sandbox jail cgroup uid_sandbox sandbox_check "
+            "cli config scoring child child_limits sandbox jail cgroup uid_sandbox sandbox_check "
             "sandbox_probes limits protocol monitor feedback report results suite submissions grading batch verdict "
             "expected gradescope_results child_pool"
         ).split()

@@ -1,16 +1,26 @@
-"""The private channel from the sandboxed child to the grader: a strict wire format.
+"""What a run reports, scan by scan: the one wire format between a run and its judge.
 
-The child reports raw facts only (the cells each scan changed, the update
-it returned, the inflated map); the grader computes every score. The stream
-is a sequence of frames, each one line of JSON (an object, at most
+A run reports facts only (the cells each scan changed, the update it
+returned, the inflated map); its judge computes every score. The grader's
+sandboxed child (``grader.child``) writes these frames on its private
+channel, and the Kattis judge's ``main.py`` on standard output (wrapped as
+text by ``kattis.report_text``); ``scan_report.ScanReporter`` makes the
+scan frames for both, and ``FrameReader`` reads them back for both. The
+stream is a sequence of frames, each one line of JSON (an object, at most
 ``MAX_HEADER_BYTES``) followed by the binary payload its header declares:
 
 ``hello``  ``{"t": "hello", "nonce", "scans", "workdir", "cpu_start_s", "isolation": {...}}``
     sent by the grader's own code before the submission is imported.
 ``scan``   ``{"t": "scan", "i", "shape": [h, w], "full": bool, "changed": n,
-    "update": {"x", "y", "width", "height", "data": m} | {"error": text}}``
-    then, if ``full``, the whole map (h·w int8) else n little-endian int32
-    flat indices and their n int8 values; then m int8 values of the update.
+    "update": {"x", "y", "width", "height", "length", "differing", "first"}
+    | {"error": text}}`` then, if ``full``, the whole map (h·w int8) else n
+    little-endian int32 flat indices and their n int8 values. ``length`` is
+    the number of values in the update's data; ``differing`` how many of them
+    differ from the map after the scan inside the rectangle, and ``first``
+    the ``[offset, value]`` of the first such value (``null`` when none), or
+    both ``null`` when the data cannot be compared (the rectangle is not
+    inside the map, or ``length`` is not width·height). The values
+    themselves never travel: they are the map's, but for those counted.
 ``done``   ``{"t": "done", "nonce", "scans", "update_s", "inflate_s",
     "inflated": {"shape": [h, w]} | {"error": text}}`` then h·w int8.
 ``fail``   ``{"t": "fail", "kind": "error"|"memory"|"exit"|"sandbox",
@@ -19,9 +29,9 @@ is a sequence of frames, each one line of JSON (an object, at most
     submission, built ``Mapping``), so a later silent exit can say where.
 
 Cells are row-major from (0, 0), i.e. ``cells[y, x]`` flattened. JSON,
-never pickle: nothing the child sends can run code in the grader.
+never pickle: nothing a run sends can run code in its judge.
 
-A submission that takes over the child can write any bytes here, so the
+A submission that takes over its process can write any bytes here, so the
 reader refuses, as ``ChannelError`` and before it allocates anything, every
 header that is not one of these: one longer than ``MAX_HEADER_BYTES``,
 nested deeper than ``MAX_DEPTH``, with a whole number of more than
@@ -29,12 +39,11 @@ nested deeper than ``MAX_DEPTH``, with a whole number of more than
 beyond the reader's ``max_cells``. No other exception leaves ``feed``.
 
 >>> import numpy as np
->>> frame = encode_scan(0, np.zeros((2, 3), np.int8), False, np.array([4]), np.array([-2], np.int8),
-...                     {"x": 1, "y": 1, "width": 1, "height": 1}, bytes([254]))
->>> reader = FrameReader(max_cells=6)
->>> [scan] = reader.feed(frame)
->>> scan.changed.tolist(), scan.values.tolist(), scan.update.data.tolist()
-([4], [-2], [-2])
+>>> update = {"x": 1, "y": 1, "width": 2, "height": 1, "length": 2, "differing": 1, "first": [0, 0]}
+>>> frame = encode_scan(0, np.zeros((2, 3), np.int8), False, np.array([4]), np.array([-2], np.int8), update)
+>>> [scan] = FrameReader(max_cells=6).feed(frame)
+>>> scan.changed.tolist(), scan.values.tolist(), scan.update.differing, scan.update.first
+([4], [-2], 1, (0, 0))
 """
 
 from __future__ import annotations
@@ -76,17 +85,19 @@ _INDEX = np.dtype("<i4")
 
 
 class ChannelError(ValueError):
-    """The child's report does not follow the wire format; the message says where."""
+    """A run's report does not follow the wire format; the message says where."""
 
 
 class UpdateFacts(NamedTuple):
-    """The update one scan returned, or why it could not be read."""
+    """The update one scan returned, compared with the map after the scan, or why it could not be read."""
 
     x: int
     y: int
     width: int
     height: int
-    data: np.ndarray | None  # int8; None when it could not be read
+    length: int  # values in its data
+    differing: int | None  # of them, how many differ from the map inside the rectangle; None: not comparable
+    first: tuple[int, int] | None  # (offset into the data, value) of the first that differs
     error: str  # "" when the update was read
 
 
@@ -143,26 +154,16 @@ def encode_hello(nonce: str, scans: int, workdir: str, cpu_start_s: float, isola
 
 
 def encode_scan(
-    index: int,
-    cells: np.ndarray,
-    full: bool,
-    changed: np.ndarray,
-    values: np.ndarray,
-    update: dict[str, Any],
-    data: bytes,
+    index: int, cells: np.ndarray, full: bool, changed: np.ndarray, values: np.ndarray, update: dict[str, Any]
 ) -> bytes:
-    """One scan: ``update`` holds x, y, width, height (or ``error``); ``data`` its int8 values."""
+    """One scan: ``update`` holds the update's facts (``scan_report.update_facts``) or ``error``."""
     header: dict[str, Any] = {"t": "scan", "i": index, "shape": list(cells.shape), "full": full}
-    if "error" in update:
-        header["update"] = {"error": _clip(str(update["error"]))}
-        data = b""
-    else:
-        header["update"] = {**update, "data": len(data)}
+    header["update"] = {"error": _clip(str(update["error"]))} if "error" in update else update
     if full:
         header["changed"] = 0
-        return b"".join((_line(header), cells.tobytes(), data))
+        return _line(header) + cells.tobytes()
     header["changed"] = int(changed.size)
-    return b"".join((_line(header), changed.astype(_INDEX).tobytes(), values.astype(np.int8).tobytes(), data))
+    return b"".join((_line(header), changed.astype(_INDEX).tobytes(), values.astype(np.int8).tobytes()))
 
 
 def encode_done(
@@ -225,7 +226,7 @@ def _check_depth(line: bytes) -> None:
     >>> _check_depth(b"[" * 9)
     Traceback (most recent call last):
     ...
-    grader.channel.ChannelError: a frame header is nested more than 8 levels deep
+    mapping_assignment.run_facts.ChannelError: a frame header is nested more than 8 levels deep
     """
     marks = line.replace(b"\\\\", b"").replace(b'\\"', b"").translate(None, _NOT_STRUCTURE)
     depth = 0
@@ -357,13 +358,12 @@ class FrameReader:
             update = header.get("update")
             if not isinstance(update, dict):
                 raise ChannelError(f"{where}: 'update' must be an object")
-            size = height * width if header["full"] else changed * (_INDEX.itemsize + 1)
             if "error" in update:
                 _keys(update, {"error"}, where)
                 _str(update, "error", where)
-                return size
-            _keys(update, {"x", "y", "width", "height", "data"}, where)
-            return size + _int(update, "data", where, 0, self.max_cells)
+            else:
+                _keys(update, {"x", "y", "width", "height", "length", "differing", "first"}, where)
+            return height * width if header["full"] else changed * (_INDEX.itemsize + 1)
         if kind == "done":
             where = "done frame"
             _keys(header, {"t", "nonce", "scans", "update_s", "inflate_s", "inflated"}, where)
@@ -420,23 +420,45 @@ class FrameReader:
         index = _int(header, "i", where)
         height, width = header["shape"]
         update_info = header["update"]
-        offset = 0
         full = None
         changed = np.empty(0, dtype=np.int64)
         values = np.empty(0, dtype=np.int8)
         if header["full"]:
             full = np.frombuffer(payload, dtype=np.int8, count=height * width).reshape(height, width)
-            offset = height * width
         else:
             count = header["changed"]
             changed = np.frombuffer(payload, dtype=_INDEX, count=count).astype(np.int64)
-            offset = count * _INDEX.itemsize
-            values = np.frombuffer(payload, dtype=np.int8, count=count, offset=offset)
-            offset += count
+            values = np.frombuffer(payload, dtype=np.int8, count=count, offset=count * _INDEX.itemsize)
         if "error" in update_info:
-            update = UpdateFacts(0, 0, 0, 0, None, update_info["error"] or "the update could not be read")
+            update = UpdateFacts(0, 0, 0, 0, 0, None, None, update_info["error"] or "the update could not be read")
         else:
-            fields = [_int(update_info, key, where, -(2**62), 2**62) for key in ("x", "y", "width", "height")]
-            data = np.frombuffer(payload, dtype=np.int8, offset=offset)
-            update = UpdateFacts(*fields, data, "")
+            update = _update_facts(update_info, where, (height, width), self.max_cells)
         return ScanFrame(index, (height, width), full, changed, values, update)
+
+
+def _update_facts(info: dict[str, Any], where: str, shape: tuple[int, int], max_cells: int) -> UpdateFacts:
+    """The update's facts, refused unless they could be the true account of a comparison with the map."""
+    x, y, width, height = (_int(info, key, where, -(2**62), 2**62) for key in ("x", "y", "width", "height"))
+    length = _int(info, "length", where, 0, max_cells)
+    differing, first = info.get("differing"), info.get("first")
+    inside = 0 <= x and 0 <= y and 0 <= width and 0 <= height and x + width <= shape[1] and y + height <= shape[0]
+    comparable = inside and length == width * height
+    if differing is None:
+        if comparable:
+            raise ChannelError(f"{where}: the update's data could be compared with the map but was not")
+        if first is not None:
+            raise ChannelError(f"{where}: 'first' is given for data that was not compared")
+        return UpdateFacts(x, y, width, height, length, None, None, "")
+    if not comparable:
+        raise ChannelError(f"{where}: the data of an update outside the map cannot be compared with it")
+    count = _int(info, "differing", where, 0, length)
+    if count == 0:
+        if first is not None:
+            raise ChannelError(f"{where}: 'first' is given, but no value differs")
+        return UpdateFacts(x, y, width, height, length, 0, None, "")
+    if not (isinstance(first, list) and len(first) == 2 and all(type(v) is int for v in first)):
+        raise ChannelError(f"{where}: 'first' must be [offset, value], got {_show(first)}")
+    offset, value = first
+    if not (0 <= offset < length and -128 <= value <= 127):
+        raise ChannelError(f"{where}: 'first' is {_show(first)}, not an offset into the data and an int8 value")
+    return UpdateFacts(x, y, width, height, length, count, (offset, value), "")
