@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import NamedTuple
 
+from .child_pool_gain import PoolGain
 from .class_fixture import VARIANTS
 from .class_throughput import ClassComparison, ClassThroughput
 from .grader_overhead import GraderOverhead
@@ -34,6 +35,7 @@ class BenchResults(NamedTuple):
     overhead: GraderOverhead | None  # None: the official stages are absent
     class_throughput: ClassComparison
     startup: SandboxStartup
+    pool: PoolGain
 
 
 def shown_path(path: Path) -> str:
@@ -151,6 +153,7 @@ def table_rows(results: BenchResults) -> list[Row]:
         ]
     rows += class_rows(results.class_throughput, quick)
     rows += startup_rows(results.startup, quick)
+    rows += pool_rows(results.pool, quick)
     return rows
 
 
@@ -251,6 +254,36 @@ def startup_rows(startup: SandboxStartup, quick: bool) -> list[Row]:
             "",
             "≤ 50 ms",
             _met(extra <= 0.050, quick),
+        ),
+    ]
+
+
+def pool_rows(pool: PoolGain, quick: bool) -> list[Row]:
+    """A small class with children started ahead of their runs and without: whether ``grader.child_pool`` pays."""
+    where = mode_label(pool.mode)
+    same = "same grades" if pool.same_grades else "**grades differ**"
+    return [
+        (
+            f"a class of {pool.students} x all cases, `--jobs {pool.jobs}`, {where}: children started ahead "
+            f"(the default), one round",
+            _seconds(pool.ahead_s),
+            str(pool.rounds),
+            "",
+            "",
+        ),
+        (
+            f"… each run starting its own child (`--start-ahead 0`), {same}",
+            _seconds(pool.on_demand_s),
+            str(pool.rounds),
+            "",
+            "",
+        ),
+        (
+            "time the head start saves a class",
+            f"{100 * pool.gain:.1f} %",
+            "",
+            "> 0 % (else drop grader/child_pool.py)",
+            _met(pool.gain > 0 and pool.same_grades, quick),
         ),
     ]
 

@@ -112,8 +112,12 @@ def grade_class(
     jobs: int,
     out: Path | None = None,
     progress: Progress | None = None,
+    ahead: int | None = None,
 ) -> list[SubmissionResult]:
-    """Grade every submission on every case; results in the order of ``submissions``."""
+    """Grade every submission on every case; results in the order of ``submissions``.
+
+    ``ahead`` children are started ahead of their runs (default: ``jobs``; 0: each when its run begins).
+    """
     keys = [rerun_key(submission, cases, settings) for submission in submissions]
     results: dict[int, SubmissionResult] = {}
     names = [case.name for case in cases]
@@ -130,7 +134,7 @@ def grade_class(
     cancel = threading.Event()
     runs = sum(len(cases) for index in todo if submissions[index].files is not None)
     with (
-        ChildPool(runs, ahead=max(1, jobs), mode=settings.sandbox_mode()) as children,
+        ChildPool(runs, ahead=max(1, jobs) if ahead is None else ahead, mode=settings.sandbox_mode()) as children,
         ThreadPoolExecutor(max_workers=max(1, jobs), thread_name_prefix="grade") as pool,
     ):
         futures: dict[Future[CaseResult], tuple[int, int]] = {

@@ -49,6 +49,13 @@ def _jobs(text: str) -> int:
     return value
 
 
+def _count(text: str) -> int:
+    value = int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be 0 or more, not {text}")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m grader", description="Grade mapping.py submissions.")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -70,6 +77,12 @@ def build_parser() -> argparse.ArgumentParser:
     grade.add_argument("--feedback", type=Path, metavar="DIR", help="pictures of the failing public cases")
     grade.add_argument(
         "--jobs", type=_jobs, default=available_cores(), help="parallel runs (default: the cores this process may use)"
+    )
+    grade.add_argument(
+        "--start-ahead",
+        type=_count,
+        metavar="N",
+        help="sandboxed children started ahead of their runs (default: --jobs; 0: each when its run begins)",
     )
     grade.add_argument("--cpu-limit", type=_positive, metavar="S", help="CPU seconds per case (default: by case size)")
     grade.add_argument(
@@ -181,7 +194,7 @@ def _grade(args: argparse.Namespace) -> int:
         _write_gradescope(args.gradescope, failure_results("grader", f"The grader could not start: {error}"))
         return 2
     settings = GradeSettings(limits, args.reveal_hidden, secrets, mode, args.unsandboxed)
-    results = grade_class(submissions, cases, settings, args.jobs, args.out)
+    results = grade_class(submissions, cases, settings, args.jobs, args.out, ahead=args.start_ahead)
     _report(args, results)
     return 0
 
