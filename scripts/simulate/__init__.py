@@ -10,13 +10,19 @@ trajectory; ``simulate`` drives the robot through it and returns a
     world = load_world("scripts/worlds/office.json")
     recording = simulate(world, None, ScanConfig(noise=0.01), seed=7)
 
+A world's glass and mirrors (``surfaces``) and movers (``movers``) and the
+laser's range noise, jitter, dropouts and nan make a noisy run;
+``simulate_twin`` records it together with its noise-free twin.
+
 The command line is ``python -m scripts.simulate`` (see ``cli``).
 """
 
+from .movers import Mover, footprint_cells
 from .outputs import BagStorage, BagWriteError, log_text, write_recording_bag, write_text_log
 from .raycast import cast_rays
 from .scan_model import COURSE_SCAN, ConfigError, Mount, ScanConfig
-from .simulation import COURSE_ODOM, DEFAULT_START_NS, OdomConfig, SimulationError, simulate
+from .simulation import COURSE_ODOM, DEFAULT_START_NS, OdomConfig, SimulationError, TwinRuns, simulate, simulate_twin
+from .surfaces import Surface, SurfaceKind
 from .trajectory import (
     TURTLEBOT3_LIMITS,
     DriveLimits,
@@ -27,12 +33,22 @@ from .trajectory import (
     WaypointPath,
     plan_motion,
 )
-from .world import WORLDS_DIR, World, WorldError, find_world, load_world, world_from_json
+from .world import (
+    NOISY_WORLDS_DIR,
+    WORLDS_DIR,
+    World,
+    WorldError,
+    find_world,
+    load_world,
+    static_world,
+    world_from_json,
+)
 
 __all__ = [
     "COURSE_ODOM",
     "COURSE_SCAN",
     "DEFAULT_START_NS",
+    "NOISY_WORLDS_DIR",
     "TURTLEBOT3_LIMITS",
     "WORLDS_DIR",
     "BagStorage",
@@ -40,22 +56,29 @@ __all__ = [
     "ConfigError",
     "DriveLimits",
     "Mount",
+    "Mover",
     "OdomConfig",
     "PathSample",
     "ScanConfig",
     "ScriptedPath",
     "SimulationError",
+    "Surface",
+    "SurfaceKind",
     "Trajectory",
     "TrajectoryError",
+    "TwinRuns",
     "WaypointPath",
     "World",
     "WorldError",
     "cast_rays",
     "find_world",
+    "footprint_cells",
     "load_world",
     "log_text",
     "plan_motion",
     "simulate",
+    "simulate_twin",
+    "static_world",
     "world_from_json",
     "write_recording_bag",
     "write_text_log",

@@ -1,14 +1,19 @@
 """The simulator's command line.
 
-    python -m scripts.simulate WORLD [-o OUT.txt] [--bag OUT.bag] [--ros2-bag DIR [--storage sqlite3|mcap]]
-        [--seed N] [--duration S] [--beams N] [--angle-min A] [--angle-max A] [--range-min R] [--range-max R]
-        [--noise SIGMA] [--dropout P] [--nan-rate P] [--too-close RULE] [--mount X,Y,YAW]
-        [--odom-rate HZ] [--scan-rate HZ] [--waypoints "x,y x,y ..."]
+    python -m scripts.simulate WORLD [-o OUT.txt] [--twin TWIN.txt] [--bag OUT.bag]
+        [--ros2-bag DIR [--storage sqlite3|mcap]] [--seed N] [--duration S] [--beams N] [--angle-min A]
+        [--angle-max A] [--range-min R] [--range-max R] [--noise SIGMA] [--dropout P] [--nan-rate P]
+        [--angle-noise SIGMA] [--too-close RULE] [--mount X,Y,YAW] [--odom-rate HZ] [--scan-rate HZ]
+        [--waypoints "x,y x,y ..."]
 
 WORLD is a world file or the name of a ready world (``square_room``,
-``office``, ``corridor``, ``cluttered_lab``). Without ``-o`` or a bag the
-course log goes to standard output. Exit codes: 0 done, 1 an output could
-not be written, 2 bad input (one ``error:`` line on standard error).
+``office``, ``corridor``, ``cluttered_lab``, and those of ``worlds/noisy``
+with glass, mirrors and movers, such as ``busy_hall``). Without ``-o`` or
+a bag the course log goes to standard output. ``--twin`` also writes the
+run's noise-free twin: the same trajectory in the world without its
+movers, its glass and mirrors solid, and the laser without noise. Exit
+codes: 0 done, 1 an output could not be written, 2 bad input (one
+``error:`` line on standard error).
 """
 
 from __future__ import annotations
@@ -22,9 +27,9 @@ from typing import Any, NoReturn, get_args
 
 from .outputs import BagWriteError, log_text, write_recording_bag, write_text_log
 from .scan_model import ConfigError, Mount, ScanConfig, TooClose
-from .simulation import OdomConfig, SimulationError, simulate
+from .simulation import OdomConfig, SimulationError, simulate, simulate_twin
 from .trajectory import TrajectoryError, WaypointPath
-from .world import WORLDS_DIR, WorldError, find_world, load_world
+from .world import NOISY_WORLDS_DIR, WORLDS_DIR, WorldError, find_world, load_world
 
 __all__ = ["build_parser", "main", "parse_mount", "parse_waypoints"]
 
@@ -38,6 +43,7 @@ _SCAN_FLAGS = {
     "noise": "--noise",
     "dropout": "--dropout",
     "nan_rate": "--nan-rate",
+    "angle_noise": "--angle-noise",
     "too_close": "--too-close",
     "mount": "--mount",
     "rate": "--scan-rate",
@@ -88,13 +94,17 @@ def parse_mount(text: str) -> Mount:
 
 def build_parser() -> argparse.ArgumentParser:
     ready = ", ".join(sorted(path.stem for path in WORLDS_DIR.glob("*.json")))
+    noisy = ", ".join(sorted(path.stem for path in NOISY_WORLDS_DIR.glob("*.json")))
     parser = _Parser(
         prog="python -m scripts.simulate",
         description="Simulate a TurtleBot3-like robot with a 2D LIDAR in a world and record the run.",
-        epilog=f"Ready worlds: {ready}.",
+        epilog=f"Ready worlds: {ready}. With glass, mirrors or movers: {noisy}.",
     )
     parser.add_argument("world", help="a world file (.json) or the name of a ready world")
     parser.add_argument("-o", "--output", type=Path, help="the course text log to write (default: standard output)")
+    parser.add_argument(
+        "--twin", type=Path, help="also write the noise-free twin's course log (static world, no laser noise)"
+    )
     parser.add_argument("--bag", type=Path, help="also write a ROS 1 bag")
     parser.add_argument("--ros2-bag", type=Path, help="also write a ROS 2 bag directory")
     parser.add_argument("--storage", choices=("sqlite3", "mcap"), help="the ROS 2 bag's storage (default: sqlite3)")
@@ -115,6 +125,7 @@ def build_parser() -> argparse.ArgumentParser:
     laser.add_argument("--noise", type=float, help="standard deviation of the range noise, metres (0)")
     laser.add_argument("--dropout", type=float, help="probability that a beam reads inf (0)")
     laser.add_argument("--nan-rate", type=float, help="probability that a beam reads nan (0)")
+    laser.add_argument("--angle-noise", type=float, help="standard deviation of each beam's direction, radians (0)")
     laser.add_argument(
         "--too-close",
         choices=get_args(TooClose),
@@ -150,11 +161,14 @@ def _odom_config(args: argparse.Namespace) -> OdomConfig:
 def _check_outputs(args: argparse.Namespace) -> None:
     if args.storage is not None and args.ros2_bag is None:
         raise UsageError("--storage: applies to --ros2-bag, which is not given")
-    for flag, path in (("-o", args.output), ("--bag", args.bag), ("--ros2-bag", args.ros2_bag)):
+    for flag, path in (("-o", args.output), ("--twin", args.twin), ("--bag", args.bag), ("--ros2-bag", args.ros2_bag)):
         if path is not None and str(path) != "-" and not path.parent.is_dir():
             raise UsageError(f"{flag}: folder {path.parent} does not exist")
-    if args.output is not None and args.output.is_dir():
-        raise UsageError(f"-o: {args.output} is a folder; give a file name")
+    for flag, path in (("-o", args.output), ("--twin", args.twin)):
+        if path is not None and path.is_dir():
+            raise UsageError(f"{flag}: {path} is a folder; give a file name")
+    if args.twin is not None and str(args.twin) == "-":
+        raise UsageError("--twin: give a file name; standard output is for the run itself")
     # Checked before the run, as the bag writer would only refuse them after it.
     if args.bag is not None and args.bag.suffix != ".bag":
         raise UsageError(f"--bag: {args.bag}: a ROS 1 bag's name must end in .bag")
@@ -179,9 +193,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         scan_config = _scan_config(args)
         odom_config = _odom_config(args)
         world = load_world(find_world(args.world))
-        recording = simulate(
-            world, args.waypoints, scan_config, args.seed, odom_config=odom_config, duration=args.duration
-        )
+        options: dict[str, Any] = {"odom_config": odom_config, "duration": args.duration}
+        if args.twin is None:
+            recording, twin = simulate(world, args.waypoints, scan_config, args.seed, **options), None
+        else:
+            recording, twin = simulate_twin(world, args.waypoints, scan_config, args.seed, **options)
     except (UsageError, WorldError, TrajectoryError, SimulationError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
@@ -194,6 +210,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as error:
         print(f"error: -o: cannot write {args.output}: {error.strerror}", file=sys.stderr)
         return 1
+    if twin is not None:
+        try:
+            write_text_log(args.twin, twin)
+        except OSError as error:
+            print(f"error: --twin: cannot write {args.twin}: {error.strerror}", file=sys.stderr)
+            return 1
     for flag, path, storage in (
         ("--bag", args.bag, "rosbag1"),
         ("--ros2-bag", args.ros2_bag, args.storage or "sqlite3"),

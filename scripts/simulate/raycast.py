@@ -18,22 +18,29 @@ range is the smallest ``t > 0`` where it meets a surface, ``inf`` if none.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .world import World
+if TYPE_CHECKING:
+    # The world's surfaces cast rays too, so the world module imports this one.
+    from .world import World
 
 __all__ = [
     "ENDPOINT_TOLERANCE",
+    "NO_SEGMENT",
     "beam_directions",
     "cast_rays",
+    "cast_rays_to_segments",
     "inside_solid",
     "ray_circle_distances",
     "ray_segment_distances",
+    "ray_segment_hits",
 ]
 
 ENDPOINT_TOLERANCE = 1e-9
 _CHUNK = 1024  # segments per pass: keeps the (beams x segments) temporaries small for big occupancy worlds
+NO_SEGMENT = -1  # the segment index of a beam that hit no segment, or a circle first
 
 
 def beam_directions(angles: np.ndarray) -> np.ndarray:
@@ -55,11 +62,37 @@ def ray_segment_distances(origin: Sequence[float], directions: np.ndarray, segme
     nearest = np.full(len(directions), np.inf)
     for first in range(0, len(segments), _CHUNK):
         chunk = np.asarray(segments[first : first + _CHUNK], dtype=np.float64)
-        nearest = np.minimum(nearest, _segment_chunk(origin, directions, chunk))
+        nearest = np.minimum(nearest, _segment_chunk(origin, directions, chunk).min(axis=1, initial=np.inf))
     return nearest
 
 
+def ray_segment_hits(
+    origin: Sequence[float], directions: np.ndarray, segments: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """``ray_segment_distances`` and, per ray, the row of ``segments`` it hit (``NO_SEGMENT`` if none).
+
+    On a tie (a shared corner) the lower row wins.
+
+    >>> walls = np.array([[3.0, -1.0, 3.0, 1.0], [2.0, -1.0, 2.0, 1.0]])
+    >>> distances, rows = ray_segment_hits((0.0, 0.0), beam_directions(np.array([0.0, np.pi])), walls)
+    >>> distances.tolist(), rows.tolist()
+    ([2.0, inf], [1, -1])
+    """
+    directions = np.asarray(directions, dtype=np.float64).reshape(-1, 2)
+    nearest = np.full(len(directions), np.inf)
+    rows = np.full(len(directions), NO_SEGMENT, dtype=np.int64)
+    for first in range(0, len(segments), _CHUNK):
+        chunk = _segment_chunk(origin, directions, np.asarray(segments[first : first + _CHUNK], dtype=np.float64))
+        best = chunk.argmin(axis=1)
+        distance = chunk[np.arange(len(directions)), best]
+        closer = distance < nearest
+        nearest = np.where(closer, distance, nearest)
+        rows = np.where(closer, first + best, rows)
+    return nearest, rows
+
+
 def _segment_chunk(origin: Sequence[float], directions: np.ndarray, segments: np.ndarray) -> np.ndarray:
+    """The distance along each ray (rows) to each segment (columns), ``inf`` where it misses."""
     # Ray p + t r meets segment q + u s where t = (w x s) / (r x s) and u = (w x r) / (r x s), w = q - p.
     ray_x, ray_y = directions[:, :1], directions[:, 1:]
     to_x, to_y = segments[:, 0] - origin[0], segments[:, 1] - origin[1]
@@ -79,7 +112,7 @@ def _segment_chunk(origin: Sequence[float], directions: np.ndarray, segments: np
         end = (to_x + along_x) * ray_x + (to_y + along_y) * ray_y
         near = np.minimum(start, end)
         distances = np.where(collinear & (near > 0), near, distances)
-    return distances.min(axis=1, initial=np.inf)
+    return distances
 
 
 def ray_circle_distances(origin: Sequence[float], directions: np.ndarray, circles: np.ndarray) -> np.ndarray:
@@ -169,6 +202,38 @@ def cast_rays(world: World, origin: Sequence[float], angles: np.ndarray, max_dis
         ray_circle_distances(origin, directions, circles),
     )
     return ranges.reshape(angles.shape)
+
+
+def cast_rays_to_segments(
+    world: World, origin: Sequence[float], angles: np.ndarray, max_distance: float = np.inf
+) -> tuple[np.ndarray, np.ndarray]:
+    """``cast_rays`` for a 1-D ``angles``, and per beam the row of ``world.segments`` it stopped at.
+
+    The row is ``NO_SEGMENT`` where the beam hit nothing, hit a circle
+    first, or started inside a solid; the ranges equal ``cast_rays``'s.
+
+    >>> from .world import world_from_json
+    >>> wall, pillar = {"points": [[2, -1], [2, 1]]}, {"center": [0, 2], "radius": 1}
+    >>> world = world_from_json({"walls": [wall], "circles": [pillar]})
+    >>> ranges, rows = cast_rays_to_segments(world, (0.0, 0.0), np.array([0.0, np.pi / 2, np.pi]))
+    >>> ranges.tolist(), rows.tolist()
+    ([2.0, 1.0, inf], [0, -1, -1])
+    """
+    angles = np.asarray(angles, dtype=np.float64).reshape(-1)
+    if inside_solid(world, origin):
+        return np.zeros(angles.shape), np.full(angles.shape, NO_SEGMENT, dtype=np.int64)
+    directions = beam_directions(angles)
+    rows_kept = np.arange(len(world.segments))
+    circles = world.circles
+    if np.isfinite(max_distance):
+        rows_kept = rows_kept[_segment_distance(world.segments, origin) <= max_distance]
+        gap = np.hypot(circles[:, 0] - origin[0], circles[:, 1] - origin[1]) - circles[:, 2]
+        circles = circles[gap <= max_distance]
+    to_segments, nearest = ray_segment_hits(origin, directions, world.segments[rows_kept])
+    to_circles = ray_circle_distances(origin, directions, circles)
+    hit_rows = rows_kept[nearest] if len(rows_kept) else nearest  # NO_SEGMENT indexes the last row: masked below
+    rows = np.where((nearest != NO_SEGMENT) & (to_segments <= to_circles), hit_rows, NO_SEGMENT)
+    return np.minimum(to_segments, to_circles), rows
 
 
 def _segment_distance(segments: np.ndarray, point: Sequence[float]) -> np.ndarray:

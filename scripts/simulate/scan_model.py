@@ -16,12 +16,17 @@ within limits or ``inf``), ``"-inf"`` (REP 117's "too close"), ``"nan"``,
 distance, never negative). Finally each beam independently reads ``nan``
 with probability ``nan_rate`` or drops out to ``inf`` with probability
 ``dropout``.
+
+``angle_noise`` (radians) jitters the direction each beam is cast in,
+independently per beam and scan, while the scan still reports the nominal
+angles: vibration and encoder jitter. ``noise_free()`` is the same laser
+without any of these, for a run's twin.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal, NamedTuple, get_args
 
 import numpy as np
@@ -80,6 +85,7 @@ class ScanConfig:
     noise: float = 0.0  # standard deviation of the range noise, metres
     dropout: float = 0.0  # probability that a beam reads inf
     nan_rate: float = 0.0  # probability that a beam reads nan
+    angle_noise: float = 0.0  # standard deviation of each beam's direction, radians
     too_close: TooClose = "inf"
     mount: Mount = field(default_factory=Mount)
     rate: float = 10.0  # scans per second
@@ -89,7 +95,8 @@ class ScanConfig:
     def __post_init__(self) -> None:
         if isinstance(self.beams, bool) or not isinstance(self.beams, int) or self.beams < 1:
             raise ConfigError("beams", f"must be a whole number >= 1, not {self.beams!r}")
-        for name in ("angle_min", "angle_max", "range_min", "range_max", "noise", "dropout", "nan_rate", "rate"):
+        numbers = ("angle_min", "angle_max", "range_min", "range_max", "noise", "dropout", "nan_rate", "angle_noise")
+        for name in (*numbers, "rate"):
             if not math.isfinite(getattr(self, name)):
                 raise ConfigError(name, f"must be a finite number, not {getattr(self, name)!r}")
         if self.beams > 1 and self.angle_max <= self.angle_min:
@@ -100,8 +107,9 @@ class ScanConfig:
             raise ConfigError("range_min", f"must be >= 0, not {self.range_min}")
         if self.range_max <= self.range_min:
             raise ConfigError("range_max", f"must be above range_min ({self.range_min}), not {self.range_max}")
-        if self.noise < 0:
-            raise ConfigError("noise", f"must be >= 0, not {self.noise}")
+        for name in ("noise", "angle_noise"):
+            if getattr(self, name) < 0:
+                raise ConfigError(name, f"must be >= 0, not {getattr(self, name)}")
         for name in ("dropout", "nan_rate"):
             if not 0 <= getattr(self, name) <= 1:
                 raise ConfigError(name, f"must be a probability from 0 to 1, not {getattr(self, name)}")
@@ -117,6 +125,14 @@ class ScanConfig:
             raise ConfigError("delay_ns", f"must be a whole number of nanoseconds >= 0, not {self.delay_ns!r}")
         if not self.frame:
             raise ConfigError("frame", "must not be empty")
+
+    def noise_free(self) -> ScanConfig:
+        """This laser without range noise, dropouts, nan or angular jitter.
+
+        >>> ScanConfig(noise=0.05, nan_rate=0.1, beams=4).noise_free() == ScanConfig(beams=4)
+        True
+        """
+        return replace(self, noise=0.0, dropout=0.0, nan_rate=0.0, angle_noise=0.0)
 
 
 COURSE_SCAN = ScanConfig()

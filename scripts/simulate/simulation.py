@@ -8,26 +8,50 @@ course's pairing (at most 10 ms apart) keeps every scan; its beams are cast
 from the pose at its own stamp. The scan rate therefore may not exceed the
 odometry rate. Noise is drawn from ``numpy.random.default_rng(seed)``, so
 the same arguments give the same recording.
+
+A world's glass and mirrors, its movers and the laser's angular jitter
+each draw from a generator of their own (``noise_stream``), so a run
+without them draws exactly the numbers it drew before they existed, and
+changing one leaves the others' draws as they were. ``simulate_twin``
+records the same trajectory in the static world with a noise-free laser:
+the twin's odometry and scan stamps are the noisy run's.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from scripts.recording import OdomSample, Recording, ScanSample
 
-from .raycast import cast_rays
+from .movers import mover_circles
+from .raycast import cast_rays, cast_rays_to_segments
 from .scan_model import COURSE_SCAN, ConfigError, ScanConfig, beam_angles, measure, scan_header
+from .surfaces import wrong_readings
 from .trajectory import TURTLEBOT3_LIMITS, DriveLimits, Trajectory, plan_motion
-from .world import World
+from .world import World, static_world
 
-__all__ = ["COURSE_ODOM", "DEFAULT_START_NS", "OdomConfig", "SimulationError", "simulate"]
+__all__ = [
+    "COURSE_ODOM",
+    "DEFAULT_START_NS",
+    "JITTER_STREAM",
+    "SURFACE_STREAM",
+    "OdomConfig",
+    "SimulationError",
+    "TwinRuns",
+    "noise_stream",
+    "simulate",
+    "simulate_twin",
+]
 
 DEFAULT_START_NS = 1_000_000_000  # one second of simulated time, so that no stamp is zero
 _NOISE_REACH = 8.0  # surfaces this many noise sigmas beyond range_max can still be seen
+JITTER_STREAM = 1  # the generators of noise_stream: the beams' angular jitter,
+SURFACE_STREAM = 2  # and the wrong readings of glass and mirrors
 
 
 class SimulationError(ValueError):
@@ -112,12 +136,18 @@ def simulate(
     mount = scan_config.mount
     reach = header.range_max + _NOISE_REACH * scan_config.noise
     rng = np.random.default_rng(seed)
-    scan_poses = motion.poses(scan_ns / 1e9)
+    scan_times = scan_ns / 1e9
+    scan_poses = motion.poses(scan_times)
+    cast = _scene_caster(world, scan_config, seed)
     scans = []
     for index, (x, y, yaw) in enumerate(zip(scan_poses.x, scan_poses.y, scan_poses.yaw, strict=True)):
         cos, sin = math.cos(yaw), math.sin(yaw)
         origin = (x + cos * mount.x - sin * mount.y, y + sin * mount.x + cos * mount.y)
-        distances = cast_rays(world, origin, yaw + mount.yaw + relative_angles, max_distance=reach)
+        angles = yaw + mount.yaw + relative_angles
+        if cast is None:
+            distances = cast_rays(world, origin, angles, max_distance=reach)
+        else:
+            distances = cast(float(scan_times[index]), origin, angles, reach)
         scans.append(
             ScanSample(
                 index,
@@ -129,6 +159,69 @@ def simulate(
             )
         )
     return Recording(odometry, scans)
+
+
+def noise_stream(seed: int, stream: int) -> np.random.Generator:
+    """The generator of one kind of noise (``JITTER_STREAM``, ``SURFACE_STREAM``), independent of the others."""
+    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(stream,)))
+
+
+_Caster = Callable[[float, tuple[float, float], np.ndarray, float], np.ndarray]
+
+
+def _scene_caster(world: World, config: ScanConfig, seed: int) -> _Caster | None:
+    """A function ``(time, origin, angles, reach) -> true distances`` for a world with glass, movers or jitter.
+
+    None for a plain world and a laser without jitter, which ``cast_rays`` casts as it always has.
+    """
+    if world.surfaces is None and not world.movers and config.angle_noise == 0:
+        return None
+    jitter_rng = noise_stream(seed, JITTER_STREAM)
+    surface_rng = noise_stream(seed, SURFACE_STREAM)
+    beams = config.beams
+
+    def cast(time: float, origin: tuple[float, float], angles: np.ndarray, reach: float) -> np.ndarray:
+        # Drawn for every scan, used or not, so each stream stays aligned with the scans.
+        cast_angles = angles + jitter_rng.standard_normal(beams) * config.angle_noise
+        draws = surface_rng.random((2, beams))
+        scene = world
+        if world.movers:
+            scene = world._replace(circles=np.concatenate([world.circles, mover_circles(world.movers, time)]))
+        distances, rows = cast_rays_to_segments(scene, origin, cast_angles, max_distance=reach)
+        if world.surfaces is None:
+            return distances
+        return wrong_readings(
+            world.surfaces, world.segments, scene.circles, origin, cast_angles, distances, rows, draws
+        )
+
+    return cast
+
+
+class TwinRuns(NamedTuple):
+    noisy: Recording
+    twin: Recording  # the same poses and stamps, in the static world, with a noise-free laser
+
+
+def simulate_twin(
+    world: World,
+    trajectory: Trajectory | None = None,
+    scan_config: ScanConfig = COURSE_SCAN,
+    seed: int = 0,
+    **options: Any,
+) -> TwinRuns:
+    """A run as ``simulate`` records it, and its noise-free twin; ``options`` are ``simulate``'s.
+
+    >>> from .world import world_from_json
+    >>> glass = {"points": [[1, -1], [1, 1]], "surface": {"type": "glass", "short": 0.0, "long": 1.0}}
+    >>> wall, still = {"points": [[2, -1], [2, 1]]}, {"waypoints": [[0, 0]]}
+    >>> world = world_from_json({"walls": [glass, wall], "trajectory": still})
+    >>> runs = simulate_twin(world, scan_config=ScanConfig(beams=1, angle_max=0.0), duration=0.0)
+    >>> float(runs.noisy.scans[0].ranges[0]), float(runs.twin.scans[0].ranges[0])
+    (2.0, 1.0)
+    """
+    noisy = simulate(world, trajectory, scan_config, seed, **options)
+    twin = simulate(static_world(world), trajectory, scan_config.noise_free(), seed, **options)
+    return TwinRuns(noisy, twin)
 
 
 def _ticks(rate: float, length: float) -> np.ndarray:

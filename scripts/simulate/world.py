@@ -6,14 +6,17 @@ needs at least one thing a beam can hit::
     {
       "name": "square_room",                       # default: the file's stem
       "description": "one line saying what it is",
-      "walls": [{"points": [[x, y], ...], "closed": false}],  # thin polylines
+      "walls": [{"points": [[x, y], ...], "closed": false,    # thin polylines
+                 "surface": "solid"}],                      # or "glass", "mirror"
       "boxes": [{"center": [x, y], "size": [w, h], "yaw": 0.0}],
       "circles": [{"center": [x, y], "radius": r}],
       "polygons": [{"points": [[x, y], [x, y], [x, y], ...]}],  # solid
       "occupancy": {"image": "lab.png", "resolution": 0.05,
                     "origin": [x, y], "threshold": 128},
       "trajectory": {"waypoints": [[x, y], ...], "start_yaw": 0.0}
-                 or {"path": [[t, x, y, yaw], ...]}
+                 or {"path": [[t, x, y, yaw], ...]},
+      "movers": [{"name": "person", "radius": 0.2, "speed": 0.8,
+                  "repeat": false, "trajectory": {...}}]
     }
 
 Lengths are metres, angles radians, times seconds, all in the ``odom``
@@ -25,6 +28,11 @@ a pixel whose grey value is below ``threshold`` is an obstacle, and the
 boundary of the obstacle pixels becomes wall segments, so beams stop
 exactly on the pixel edges. A relative ``image`` path is relative to the
 world file.
+
+A wall's ``surface`` (``surfaces``) makes its readings sometimes wrong;
+``movers`` (``movers``) are people or robots the laser sees as circles
+moving along trajectories of their own. ``static_world`` drops both, for
+a run's noise-free twin.
 
 Errors name the file and the JSON path of the bad field::
 
@@ -43,9 +51,20 @@ from typing import Any, NamedTuple, NoReturn
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
-from .trajectory import PathSample, ScriptedPath, Trajectory, WaypointPath
+from .movers import Mover
+from .surfaces import DEFAULT_RATES, Surface, SurfaceKind, Surfaces, surfaces_of
+from .trajectory import (
+    TURTLEBOT3_LIMITS,
+    PathSample,
+    ScriptedPath,
+    Trajectory,
+    TrajectoryError,
+    WaypointPath,
+    plan_motion,
+)
 
 __all__ = [
+    "NOISY_WORLDS_DIR",
     "WORLDS_DIR",
     "Occupancy",
     "World",
@@ -53,12 +72,15 @@ __all__ = [
     "find_world",
     "load_world",
     "occupancy_segments",
+    "static_world",
     "world_from_json",
 ]
 
 WORLDS_DIR = Path(__file__).resolve().parents[1] / "worlds"
+# Ready worlds with glass, mirrors or movers, for noisy runs.
+NOISY_WORLDS_DIR = WORLDS_DIR / "noisy"
 
-_TOP_KEYS = ("name", "description", "walls", "boxes", "circles", "polygons", "occupancy", "trajectory")
+_TOP_KEYS = ("name", "description", "walls", "boxes", "circles", "polygons", "occupancy", "trajectory", "movers")
 
 
 class WorldError(ValueError):
@@ -84,19 +106,24 @@ class World(NamedTuple):
     occupancy: Occupancy | None
     trajectory: Trajectory | None  # the run this world suggests when none is given
     description: str = ""
+    surfaces: Surfaces | None = None  # per segment; None: every segment is solid
+    movers: tuple[Mover, ...] = ()
 
 
 def find_world(name: str | os.PathLike[str]) -> Path:
-    """The world file ``name``: a path, or the name of a ready world (``square_room``).
+    """The world file ``name``: a path, or the name of a ready world (``square_room``; ``busy_hall`` of ``noisy/``).
 
-    >>> find_world("square_room").name
-    'square_room.json'
+    >>> find_world("square_room").name, find_world("busy_hall").parent.name
+    ('square_room.json', 'noisy')
     """
     path = Path(name)
     if path.exists() or path.parent != Path("."):
         return path
-    ready = WORLDS_DIR / (path.name if path.suffix == ".json" else f"{path.name}.json")
-    return ready if ready.is_file() else path
+    file_name = path.name if path.suffix == ".json" else f"{path.name}.json"
+    for folder in (WORLDS_DIR, NOISY_WORLDS_DIR):
+        if (folder / file_name).is_file():
+            return folder / file_name
+    return path
 
 
 def load_world(path: str | os.PathLike[str]) -> World:
@@ -139,12 +166,14 @@ def world_from_json(
     description = reader.text(top.get("description", ""), "description", empty_ok=True)
     segments: list[np.ndarray] = []
     solids: list[np.ndarray] = []
+    surfaces: list[tuple[int, Surface]] = []
     for index, wall in enumerate(reader.array(top.get("walls", []), "walls")):
         where = f"walls[{index}]"
-        fields = reader.object(wall, where, required=("points",), optional=("closed",))
+        fields = reader.object(wall, where, required=("points",), optional=("closed", "surface"))
         closed = reader.flag(fields.get("closed", False), f"{where}.closed")
         points = reader.points(fields["points"], f"{where}.points", least=3 if closed else 2)
         segments.append(_outline(points, closed))
+        surfaces.append((len(segments[-1]), reader.surface(fields.get("surface", "solid"), f"{where}.surface")))
     for index, box in enumerate(reader.array(top.get("boxes", []), "boxes")):
         where = f"boxes[{index}]"
         fields = reader.object(box, where, required=("center", "size"), optional=("yaw",))
@@ -175,7 +204,13 @@ def world_from_json(
         occupancy = reader.occupancy(top["occupancy"], "occupancy", base or Path("."))
         segments.append(occupancy_segments(occupancy))
     trajectory = reader.trajectory(top["trajectory"], "trajectory") if "trajectory" in top else None
+    movers = tuple(
+        reader.mover(mover, f"movers[{index}]")
+        for index, mover in enumerate(reader.array(top.get("movers", []), "movers"))
+    )
     all_segments = np.concatenate(segments) if segments else np.empty((0, 4))
+    # Everything after the walls (outlines of solids, occupancy edges) is solid.
+    surfaces.append((len(all_segments) - sum(count for count, _ in surfaces), Surface()))
     if len(all_segments) == 0 and not circles:
         reader.fail("", "the world has nothing a beam can hit: give walls, boxes, circles, polygons or occupancy")
     return World(
@@ -187,7 +222,20 @@ def world_from_json(
         occupancy,
         trajectory,
         description,
+        surfaces_of(surfaces),
+        movers,
     )
+
+
+def static_world(world: World) -> World:
+    """``world`` without its movers and with every surface solid: what a run's noise-free twin sees.
+
+    >>> glass = {"points": [[1, -1], [1, 1]], "surface": "glass"}
+    >>> world = world_from_json({"walls": [glass, {"points": [[2, -1], [2, 1]]}]})
+    >>> world.surfaces.kind.tolist(), static_world(world).surfaces
+    ([1, 0], None)
+    """
+    return world._replace(surfaces=None, movers=())
 
 
 def occupancy_segments(occupancy: Occupancy) -> np.ndarray:
@@ -312,6 +360,54 @@ class _Reader:
         except (UnidentifiedImageError, OSError) as err:
             self.fail(f"{where}.image", f"cannot read {image_path} as an image: {err}")
         return Occupancy(grey < threshold, resolution, origin)
+
+    def probability(self, value: Any, where: str) -> float:
+        number = self.number(value, where)
+        if not 0 <= number <= 1:
+            self.fail(where, f"must be a probability from 0 to 1, got {number}")
+        return number
+
+    def surface(self, value: Any, where: str) -> Surface:
+        names = ", ".join(repr(kind.value) for kind in SurfaceKind)
+        if isinstance(value, str):
+            fields: dict[str, Any] = {"type": value}
+        else:
+            fields = self.object(value, where, required=("type",), optional=("short", "long"))
+        kind_name = fields["type"]
+        at = where if isinstance(value, str) else f"{where}.type"
+        if not isinstance(kind_name, str) or kind_name not in {kind.value for kind in SurfaceKind}:
+            self.fail(at, f"expected one of {names}, got {_kind(kind_name)}")
+        kind = SurfaceKind(kind_name)
+        if kind is SurfaceKind.SOLID and ("short" in fields or "long" in fields):
+            self.fail(where, "a solid surface always reads right; remove short and long, or make it glass or mirror")
+        default_short, default_long = DEFAULT_RATES[kind]
+        short = self.probability(fields.get("short", default_short), f"{where}.short")
+        long = self.probability(fields.get("long", default_long), f"{where}.long")
+        if short + long > 1:
+            self.fail(where, f"short + long must be at most 1, got {short + long}")
+        return Surface(kind, short, long)
+
+    def mover(self, value: Any, where: str) -> Mover:
+        fields = self.object(value, where, required=("radius", "trajectory"), optional=("name", "speed", "repeat"))
+        name = self.text(fields.get("name", where), f"{where}.name")
+        radius = self.number(fields["radius"], f"{where}.radius")
+        if radius <= 0:
+            self.fail(f"{where}.radius", f"must be positive, got {radius}")
+        trajectory = self.trajectory(fields["trajectory"], f"{where}.trajectory")
+        limits = TURTLEBOT3_LIMITS
+        if "speed" in fields:
+            if not isinstance(trajectory, WaypointPath):
+                self.fail(f"{where}.speed", "applies to waypoints only; a scripted path sets its own speed")
+            speed = self.number(fields["speed"], f"{where}.speed")
+            if speed <= 0:
+                self.fail(f"{where}.speed", f"must be positive, got {speed}")
+            limits = limits._replace(max_linear=speed)
+        repeat = self.flag(fields.get("repeat", False), f"{where}.repeat")
+        try:
+            motion = plan_motion(trajectory, limits)
+        except TrajectoryError as err:
+            self.fail(f"{where}.trajectory", str(err))
+        return Mover(name, radius, motion, repeat)
 
     def trajectory(self, value: Any, where: str) -> Trajectory:
         if isinstance(value, dict) and "path" in value:
