@@ -53,7 +53,7 @@ DEFAULT_OUT = Path("dist/gradescope_autograder.zip")
 EXECUTABLES = ("setup.sh", "run_autograder")
 PACKAGES = ("mapping_assignment", "grader")
 RUNTIME_MODULES = ("__init__.py", "autograde.py", "deadline.py")
-SECRET_PATHS = ("grader/reference", "grader/fast_reference.py")
+SECRET_PATHS = ("grader/reference", "grader/fast_reference.py", "grader/counting_reference.py")
 SUITES = ("public", "hidden")
 # pyproject.toml's runtime dependencies less rosbags, which only scripts/ (making cases) needs.
 REQUIREMENTS = ("numpy>=1.24", "Pillow>=10")

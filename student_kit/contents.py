@@ -26,7 +26,8 @@ The kit is one folder, ``mapping_assignment_kit/``, holding:
 Never in the kit, whatever the lists say (``NEVER_SHIPPED``, checked on the
 source and the kit path of every file on every build): the reference
 solution ``grader/reference/``, the vectorised reference
-``grader/fast_reference.py`` (a solution too), ``testcases/hidden``,
+``grader/fast_reference.py`` and the counting reference
+``grader/counting_reference.py`` (solutions too), ``testcases/hidden``,
 ``scripts/`` (the simulator, the bag tools, and ``make_testcases``, which
 regenerates expected outputs from a solution) and ``tests/`` (the staff's
 tests). Nor is anything the lists do not name: the repository's README,
@@ -134,6 +135,7 @@ ACCEPTED_LAZY_IMPORTS: dict[tuple[str, str], str] = {
 NEVER_SHIPPED: tuple[str, ...] = (
     "grader/reference/",
     "grader/fast_reference.py",
+    "grader/counting_reference.py",
     "testcases/hidden/",
     "scripts/",
     "tests/",

@@ -167,6 +167,7 @@ def test_zip_leaves_out_the_reference_solutions_and_the_builder(autograder_zip: 
     with zipfile.ZipFile(autograder_zip) as opened:
         names = opened.namelist()
     assert not [name for name in names if name.startswith("grader/reference") or "fast_reference" in name]
+    assert "grader/counting_reference.py" not in names
     assert "gradescope/build.py" not in names and not [name for name in names if "__pycache__" in name]
     assert not [name for name in names if name.startswith(("tests/", "scripts/"))]
 
