@@ -1,4 +1,4 @@
-"""Generate the eight graded cases of ``testcases/`` from the simulator and the reference.
+"""Generate the eight graded cases of ``testcases/`` from the simulator and the reference, and the noisy ones.
 
     python -m scripts.make_testcases [--out testcases] [--check]
 
@@ -9,14 +9,15 @@ C map, inflated map and per scan the bounds of the cells the reference
 wrote). Everything is a function of the specifications below and their
 seeds: a rerun writes the same bytes. ``--check`` regenerates into a
 temporary folder and reports every file that differs from ``--out``.
+The noise level's cases (``scripts.make_noise_testcases``, in
+``<out>/noise_public`` and ``<out>/noise_hidden``) are made and checked
+with them.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import shutil
 import sys
 import tempfile
 from collections.abc import Sequence
@@ -33,6 +34,9 @@ from mapping_assignment.render import read_map_png
 from scripts.recording import Recording, ScanSample, pair_scans
 from scripts.simulate import ScanConfig, WaypointPath, load_world, simulate
 from scripts.simulate.world import find_world
+
+from .case_dirs import build_case_directory, params_json
+from .make_noise_testcases import NOISE_CASES, generate_noise_all
 
 __all__ = ["CASES", "CaseSpec", "compare_trees", "generate_all", "generate_case", "main"]
 
@@ -167,7 +171,7 @@ def generate_case(spec: CaseSpec, directory: Path) -> int:
     directory.mkdir(parents=True, exist_ok=True)
     records = pair_scans(simulate_case(spec))
     write_log(directory / LOG_NAME, records)
-    write_text_atomically(directory / PARAMS_NAME, _params_json(spec.params))
+    write_text_atomically(directory / PARAMS_NAME, params_json(spec.params))
     write_text_atomically(directory / DESCRIPTION_NAME, spec.description + "\n")
     expected = compute_expected(load_case(directory))
     (directory / EXPECTED_DIR).mkdir(exist_ok=True)
@@ -175,38 +179,14 @@ def generate_case(spec: CaseSpec, directory: Path) -> int:
     return len(records)
 
 
-def _params_json(params: MapParams) -> str:
-    # Only what differs from the course's map: a case.json says what is special.
-    changed = {key: value for key, value in params._asdict().items() if COURSE_PARAMS._asdict()[key] != value}
-    return json.dumps(changed, indent=2) + "\n"
-
-
 def generate_all(out: Path, specs: Sequence[CaseSpec] = CASES, progress: bool = False) -> None:
     """Regenerate every case under ``out``, each replacing its old directory only once it is complete."""
     for spec in specs:
-        final = out / spec.suite / spec.name
-        final.parent.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=f".{spec.name}.", dir=final.parent))
-        try:
-            scans = generate_case(spec, staging)
-            _replace_directory(staging, final)
-        except BaseException:
-            shutil.rmtree(staging, ignore_errors=True)
-            raise
+        scans = build_case_directory(
+            out / spec.suite / spec.name, lambda staging, spec=spec: generate_case(spec, staging)
+        )
         if progress:
             print(f"{spec.suite}/{spec.name}: {scans} scans", file=sys.stderr)
-
-
-def _replace_directory(new: Path, final: Path) -> None:
-    new.chmod(0o755)
-    if final.exists():
-        old = final.with_name(f".{final.name}.old")
-        shutil.rmtree(old, ignore_errors=True)
-        final.rename(old)
-        new.rename(final)
-        shutil.rmtree(old)
-    else:
-        new.rename(final)
 
 
 def compare_trees(wanted: Path, actual: Path) -> list[str]:
@@ -235,10 +215,12 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if not args.check:
         generate_all(args.out, progress=True)
+        generate_noise_all(args.out, progress=True)
         return 0
     with tempfile.TemporaryDirectory() as scratch:
         generate_all(Path(scratch))
-        checked_in = {spec.suite for spec in CASES}
+        generate_noise_all(Path(scratch))
+        checked_in = {spec.suite for spec in (*CASES, *NOISE_CASES)}
         differences = [
             f"{suite}/{line}"
             for suite in sorted(checked_in)
