@@ -124,9 +124,7 @@ def run_bench(quick: bool, scratch: Path) -> BenchResults:
         jail_problem,
     )
     pool_mode = BASELINE if jail_problem else JAIL
-    _say(
-        f"a class of {settings.pool_students}, children started ahead and not, {settings.pool_rounds} rounds each"
-    )
+    _say(f"a class of {settings.pool_students}, children started ahead and not, {settings.pool_rounds} rounds each")
     pool = measure_pool_gain(
         inputs.testcases, settings.pool_students, settings.class_jobs, settings.pool_rounds, scratch, pool_mode
     )
