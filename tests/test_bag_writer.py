@@ -11,8 +11,8 @@ from rosbags.highlevel import AnyReader
 from rosbags.interfaces import QosDurability
 from rosbags.typesys import Stores, get_typestore
 
+from mapping_assignment.bag_errors import BagError, BagProblem
 from scripts.bag2txt import bag_to_records, read_recording
-from scripts.bag_errors import BagError, BagProblem
 from scripts.bag_writer import STORAGES, SensorMount, Storage, write_bag
 from scripts.recording import OdomSample, Recording, ScanSample, pair_scans
 

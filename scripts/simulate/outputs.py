@@ -43,7 +43,7 @@ def write_recording_bag(
     writer (or rosbags, which it needs) is not installed.
     """
     # Imported here so that the simulator and its text output work without the bag tools.
-    from scripts.bag_errors import BagError
+    from mapping_assignment.bag_errors import BagError
     from scripts.bag_writer import SensorMount, write_bag
 
     base_frame = recording.odometry[0].child_frame if recording.odometry else "base_footprint"
