@@ -17,6 +17,7 @@ range is the smallest ``t > 0`` where it meets a surface, ``inf`` if none.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -124,8 +125,12 @@ def inside_solid(world: World, point: Sequence[float]) -> bool:
     if occupancy is None:
         return False
     rows, columns = occupancy.obstacles.shape
-    column = int(np.floor((x - occupancy.origin[0]) / occupancy.resolution))
-    row = rows - 1 - int(np.floor((y - occupancy.origin[1]) / occupancy.resolution))
+    east, north = x - occupancy.origin[0], y - occupancy.origin[1]
+    if occupancy.yaw:  # into the image's own axes
+        cos, sin = math.cos(occupancy.yaw), math.sin(occupancy.yaw)
+        east, north = cos * east + sin * north, -sin * east + cos * north
+    column = int(np.floor(east / occupancy.resolution))
+    row = rows - 1 - int(np.floor(north / occupancy.resolution))
     return 0 <= row < rows and 0 <= column < columns and bool(occupancy.obstacles[row, column])
 
 

@@ -26,6 +26,13 @@ boundary of the obstacle pixels becomes wall segments, so beams stop
 exactly on the pixel edges. A relative ``image`` path is relative to the
 world file.
 
+A world can also be a map_server map: a ``.yaml`` (or ``.yml``) file as
+nav2's map_saver writes it, with its PGM or PNG image (see
+``scripts.simulate.map_server``). Its occupied cells, as map_server reads
+them, are the obstacles, rotated by the origin's yaw about the lower-left
+corner; unknown cells are free space. Such a world has no trajectory: give
+waypoints.
+
 Errors name the file and the JSON path of the bad field::
 
     worlds/office.json: walls[3].points: expected at least 2 points
@@ -43,6 +50,10 @@ from typing import Any, NamedTuple, NoReturn
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
+from mapping_assignment.nav2_map import MapFileError
+from mapping_assignment.ros_cells import ROS_OCCUPIED
+
+from .map_server import MapServerMap, load_map_server_map
 from .trajectory import PathSample, ScriptedPath, Trajectory, WaypointPath
 
 __all__ = [
@@ -54,10 +65,12 @@ __all__ = [
     "load_world",
     "occupancy_segments",
     "world_from_json",
+    "world_from_map",
 ]
 
 WORLDS_DIR = Path(__file__).resolve().parents[1] / "worlds"
 
+MAP_SUFFIXES = (".yaml", ".yml")
 _TOP_KEYS = ("name", "description", "walls", "boxes", "circles", "polygons", "occupancy", "trajectory")
 
 
@@ -71,6 +84,7 @@ class Occupancy(NamedTuple):
     obstacles: np.ndarray  # bool
     resolution: float  # metres per pixel
     origin: tuple[float, float]  # world position of the image's bottom-left corner
+    yaw: float = 0.0  # the image turned by this about its bottom-left corner (a map_server origin's yaw)
 
 
 class World(NamedTuple):
@@ -100,8 +114,13 @@ def find_world(name: str | os.PathLike[str]) -> Path:
 
 
 def load_world(path: str | os.PathLike[str]) -> World:
-    """Read and check a world file; raises ``WorldError`` naming the file and the bad field."""
+    """Read and check a world file (or map_server YAML); raises ``WorldError`` naming the file and the bad field."""
     path = Path(path)
+    if path.suffix in MAP_SUFFIXES:
+        try:
+            return world_from_map(load_map_server_map(path))
+        except MapFileError as err:
+            raise WorldError(str(err)) from None
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
@@ -190,6 +209,25 @@ def world_from_json(
     )
 
 
+def world_from_map(loaded: MapServerMap) -> World:
+    """The world of a map_server map: its occupied cells are solid, the rest is open."""
+    x, y, yaw = loaded.origin
+    occupancy = Occupancy(loaded.cells[::-1] == ROS_OCCUPIED, loaded.resolution, (x, y), yaw)
+    segments = occupancy_segments(occupancy)
+    if len(segments) == 0:
+        raise WorldError(f"{loaded.source}: the map has no occupied cell, so nothing a beam can hit")
+    return World(
+        loaded.source.stem,
+        str(loaded.source),
+        segments,
+        np.empty((0, 3)),
+        (),
+        occupancy,
+        None,
+        f"map_server map {loaded.source.name}",
+    )
+
+
 def occupancy_segments(occupancy: Occupancy) -> np.ndarray:
     """The edges between obstacle and free pixels (outside the image is free), merged along rows and columns.
 
@@ -207,12 +245,16 @@ def occupancy_segments(occupancy: Occupancy) -> np.ndarray:
     # along[c, r]: pixel columns c-1 and c differ in row r, an edge at x = c.
     along = (padded[1:-1, :-1] != padded[1:-1, 1:]).T
     line, first, last = _runs(across)
-    height = origin_y + (rows - line) * size
-    horizontal = np.stack([origin_x + first * size, height, origin_x + last * size, height], axis=1)
+    height = (rows - line) * size
+    horizontal = np.stack([first * size, height, last * size, height], axis=1)
     line, first, last = _runs(along)
-    x = origin_x + line * size
-    vertical = np.stack([x, origin_y + (rows - last) * size, x, origin_y + (rows - first) * size], axis=1)
-    return np.concatenate([horizontal, vertical]).astype(np.float64)
+    x = line * size
+    vertical = np.stack([x, (rows - last) * size, x, (rows - first) * size], axis=1)
+    # Built about the image's corner, then turned by its yaw and moved to its origin.
+    local = np.concatenate([horizontal, vertical]).astype(np.float64).reshape(-1, 2, 2)
+    cos, sin = (1.0, 0.0) if occupancy.yaw == 0 else (math.cos(occupancy.yaw), math.sin(occupancy.yaw))
+    turned = local @ np.array([[cos, sin], [-sin, cos]])
+    return (turned + np.array([origin_x, origin_y])).reshape(-1, 4)
 
 
 def _runs(edges: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
