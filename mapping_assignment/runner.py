@@ -1,12 +1,15 @@
 """Run a submission on a case and draw the maps it builds.
 
     python -m mapping_assignment CASE [--mapping FILE] [--out DIR] [--optional TEXT]
+        [--bag [OUT] [--storage mcap|sqlite3] [--values ros|course]] [--save-map [PREFIX]]
 
 CASE is a course log (``.txt``) or a case directory of ``testcases/``.
 For every line of the log the runner builds the ``PoseStamped`` and
 ``LaserScan`` messages, calls ``update_map``, and at the end calls
 ``inflate_map`` on a deep copy of the map. It writes ``map.png`` and
-``inflated_map.png`` to DIR (default ``maps/<case name>/``).
+``inflated_map.png`` to DIR (default ``maps/<case name>/``), and with
+``--bag`` and ``--save-map`` a bag of the run and nav2 map files
+(``mapping_assignment.ros_outputs``).
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from .course_log import LogFormatError
 from .grid_map import GridMap
 from .messages import pose_message, scan_message
 from .render import write_map_png
+from .ros_outputs import RosOutputError, RosOutputs, add_ros_options
 from .submission import SubmissionError, load_submission, make_mapping, student_traceback
 
 __all__ = ["RunResult", "ScanCallback", "main", "new_grid_map", "run_case"]
@@ -135,11 +139,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--mapping", type=Path, default=STUB_PATH, help="the mapping.py to run (default: %(default)s)")
     parser.add_argument("--out", type=Path, help="where to write the maps (default: maps/<case name>/)")
     parser.add_argument("--optional", help="passed as the 'optional' argument of Mapping(...)")
+    add_ros_options(parser)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Exit code 0 on success, 1 when the submission failed, 2 for bad input."""
+    """Exit code 0 on success, 1 when the submission failed, 2 for bad input or an output it cannot write."""
     args = build_parser().parse_args(argv)
     try:
         case = load_case(args.case)
@@ -150,12 +155,17 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {args.mapping}: no such file", file=sys.stderr)
         return 2
     out = args.out if args.out is not None else Path("maps") / case.name
+    try:
+        ros = RosOutputs.from_args(args, case, out)
+    except RosOutputError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
     progress = _Progress(len(case.records), sys.stderr)
     started = time.perf_counter()
     try:
         module = load_submission(args.mapping)
         mapping = make_mapping(module, case.params.radius, args.optional)
-        result = run_case(mapping, case, args.mapping.resolve(), on_scan=progress)
+        result = run_case(mapping, case, args.mapping.resolve(), on_scan=ros.hook(progress))
         cells = grid_cells(result.grid_map, "the map update_map returned")
         inflated = grid_cells(result.inflated, "the map inflate_map returned")
     except SubmissionError as error:
@@ -166,10 +176,17 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     write_map_png(out / "map.png", cells)
     write_map_png(out / "inflated_map.png", inflated)
+    try:
+        written = ros.write(cells, inflated)
+    except RosOutputError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
     elapsed = time.perf_counter() - started
     print(
         f"{case.name}: {result.scans} scans in {elapsed:.2f} s "
         f"(update_map {result.update_seconds:.2f} s, inflate_map {result.inflate_seconds:.2f} s); "
         f"maps in {out}/"
     )
+    for line in written:
+        print(line)
     return 0

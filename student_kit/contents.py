@@ -5,7 +5,7 @@ The kit is one folder, ``mapping_assignment_kit/``, holding:
 ``mapping_assignment/``
     The student's package as the repository has it (``MAPPING_ASSIGNMENT_FILES``:
     the runner, ``GridMap``, the ROS message stand-ins, the course log
-    reader), with ``mapping.py`` the student stub. In the RAYTRACE=stub
+    reader, the runner's bag and nav2 map outputs), with ``mapping.py`` the student stub. In the RAYTRACE=stub
     variant ``mapping.py`` gets ``raytrace`` as a specified stub
     (``student_kit.raytrace_stub``) and the package gains
     ``raytrace_check.py`` (from ``student_kit/``).
@@ -65,6 +65,7 @@ MAPPING_ASSIGNMENT_FILES: tuple[str, ...] = (
     "__init__.py",
     "__main__.py",
     "atomic_write.py",
+    "bag_errors.py",
     "case.py",
     "course_imports.py",
     "course_log.py",
@@ -76,7 +77,12 @@ MAPPING_ASSIGNMENT_FILES: tuple[str, ...] = (
     "local/sensor_msgs.py",
     "local/std_msgs.py",
     "messages.py",
+    "nav2_map.py",
     "render.py",
+    "ros_bag.py",
+    "ros_cells.py",
+    "ros_outputs.py",
+    "run_bag.py",
     "runner.py",
     "submission.py",
 )
@@ -125,10 +131,18 @@ CASE_FILES: tuple[str, ...] = (
 # (importing file in the kit, module it imports inside a function) -> why
 # that function never runs in the kit. Any other import of a module the kit
 # does not ship fails the build.
+_ONLY_WITH_BAG = (
+    "only for the runner's --bag, which first checks that rosbags is installed and otherwise says to "
+    "pip install it; the kit's requirements leave it out, as nothing else needs it"
+)
 ACCEPTED_LAZY_IMPORTS: dict[tuple[str, str], str] = {
     ("grader/expected.py", "grader.fast_reference"): (
         "compute_expected() runs only for a case without expected/; the kit's cases all have it"
     ),
+    **{
+        ("mapping_assignment/ros_bag.py", module): _ONLY_WITH_BAG
+        for module in ("rosbags.interfaces", "rosbags.rosbag1", "rosbags.rosbag2", "rosbags.typesys")
+    },
 }
 
 NEVER_SHIPPED: tuple[str, ...] = (

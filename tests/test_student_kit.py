@@ -45,6 +45,7 @@ MAPPING_ASSIGNMENT = [
     "__init__.py",
     "__main__.py",
     "atomic_write.py",
+    "bag_errors.py",
     "case.py",
     "course_imports.py",
     "course_log.py",
@@ -57,7 +58,12 @@ MAPPING_ASSIGNMENT = [
     "local/std_msgs.py",
     "mapping.py",
     "messages.py",
+    "nav2_map.py",
     "render.py",
+    "ros_bag.py",
+    "ros_cells.py",
+    "ros_outputs.py",
+    "run_bag.py",
     "runner.py",
     "submission.py",
 ]
@@ -313,10 +319,14 @@ def test_readme_and_makefile_follow_the_variant(given_zip: Path, stub_zip: Path)
     assert "-m mapping_assignment.raytrace_check --mapping $(MAPPING)" in stub[f"{KIT}/Makefile"].decode("utf-8")
 
 
+# rosbags: only the runner's --bag uses it, and says to install it; PyYAML: only the simulator (scripts/, not shipped).
+NOT_IN_THE_KIT = ("rosbags", "PyYAML")
+
+
 def test_kit_requirements_are_the_repository_dependencies_without_rosbags() -> None:
     tomllib = pytest.importorskip("tomllib", reason="tomllib is in the standard library from Python 3.11")
     project = tomllib.loads((REPO / "pyproject.toml").read_text(encoding="utf-8"))["project"]
-    wanted = [dependency for dependency in project["dependencies"] if not dependency.startswith("rosbags")]
+    wanted = [dependency for dependency in project["dependencies"] if not dependency.startswith(NOT_IN_THE_KIT)]
     lines = (REPO / "student_kit" / "kit_files" / "requirements.txt").read_text(encoding="utf-8").splitlines()
     assert [line for line in lines if line and not line.startswith("#")] == wanted
 
