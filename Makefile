@@ -7,6 +7,12 @@ INSTALLED := $(VENV)/.installed
 # The case `make run` draws: CASE=..., else the course-like public case, else the course's first stage.
 CASE ?= $(firstword $(wildcard testcases/public/square_room) $(wildcard testcases/public/*) $(wildcard ../shared/dd2410/txt/stage_1.txt))
 MAPPING ?= mapping_assignment/mapping.py
+# make run BAG=1: also a ROS 2 bag of the run in maps/<case>/run/ (BAG=path: there; a path ending in .bag: ROS 1);
+# SAVE_MAP=1: also nav2 map files maps/<case>/map.yaml + map.pgm and map_inflated.* (SAVE_MAP=prefix: there).
+BAG ?=
+SAVE_MAP ?=
+# --option when the variable is 1, --option VALUE for any other value, nothing when it is empty.
+ros_option = $(if $(2),$(1)$(if $(filter 1,$(2)),, $(2)))
 # make grade: the submission(s) to grade, and any extra grader options
 # (e.g. GRADE_FLAGS="--reveal-hidden --out grades --gradebook grades/gradebook.csv").
 SUB ?=
@@ -26,7 +32,7 @@ $(INSTALLED): pyproject.toml
 
 run: $(INSTALLED)
 	@if [ -z "$(CASE)" ]; then echo "make run: no case found; give one: make run CASE=path/to/case"; exit 2; fi
-	$(PY) -m mapping_assignment $(CASE) --mapping $(MAPPING)
+	$(PY) -m mapping_assignment $(CASE) --mapping $(MAPPING) $(call ros_option,--bag,$(BAG)) $(call ros_option,--save-map,$(SAVE_MAP))
 
 # Students: grade mapping_assignment/mapping.py (or MAPPING=...) on the public cases.
 test: $(INSTALLED)

@@ -7,9 +7,13 @@ import shlex
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from conftest import REPO
+from mapping_assignment.nav2_map import save_map
+from mapping_assignment.render import FREE, OCCUPIED
+from scripts.simulate.map_server import load_map_server_map
 
 README = REPO / "README.md"
 PY = sys.executable
@@ -67,7 +71,7 @@ def test_every_readme_command_is_run_here_or_covered():
             if words[0] == "make":
                 assert recipe in make_recipe(words[1]), f"make {words[1]} no longer runs {recipe}"
         else:
-            assert command in RUN_HERE or command.split(" [")[0] in DOCUMENTED_SYNTAX, command
+            assert command in RUN_HERE or command in ROS_SIDE or command.split(" [")[0] in DOCUMENTED_SYNTAX, command
 
 
 RUN_HERE = [
@@ -78,7 +82,18 @@ RUN_HERE = [
     ".venv/bin/python -m scripts.simulate office -o run.txt --bag run.bag --seed 7",
     ".venv/bin/python -m scripts.bag2txt run.bag -o run2.txt",
     ".venv/bin/python -m grader sandbox-check",
+    "make run BAG=1 SAVE_MAP=1",
+    ".venv/bin/python -m mapping_assignment testcases/public/square_room --bag run.bag",
+    '.venv/bin/python -m scripts.simulate lab.yaml --waypoints="0,0 1,0.5" -o lab.txt',
 ]
+# Commands for a machine with ROS 2, which this one cannot run: each opens the file named here, which
+# test_readme_make_run_writes_the_files_ros_opens checks that `make run BAG=1 SAVE_MAP=1` writes.
+ROS_SIDE = {
+    "ros2 bag play maps/square_room/run": "maps/square_room/run/metadata.yaml",
+    "ros2 run nav2_map_server map_server --ros-args -p yaml_filename:=maps/square_room/map.yaml": (
+        "maps/square_room/map.yaml"
+    ),
+}
 # Usage lines that show a command's options rather than one to type.
 DOCUMENTED_SYNTAX = {".venv/bin/python -m grader grade SUBMISSION..."}
 
@@ -117,3 +132,31 @@ def test_readme_simulate_then_bag2txt_gives_the_same_log(tmp_path):
         finished = run(command, cwd=tmp_path)
         assert finished.returncode == 0, finished.stderr
     assert (tmp_path / "run.txt").read_bytes() == (tmp_path / "run2.txt").read_bytes()
+
+
+def test_readme_make_run_writes_the_files_ros_opens():
+    for path in ROS_SIDE.values():
+        (REPO / path).unlink(missing_ok=True)
+    finished = run(RUN_HERE[7])
+    assert finished.returncode == 0, finished.stderr
+    assert "ROS 2 bag (mcap): maps/square_room/run (" in finished.stdout
+    for command, path in ROS_SIDE.items():
+        assert (REPO / path).is_file(), command
+    assert (REPO / "maps" / "square_room" / "run" / "run.mcap").is_file()
+    assert load_map_server_map(REPO / "maps" / "square_room" / "map.yaml").cells.shape == (300, 300)
+
+
+def test_readme_ros1_bag_of_a_run(tmp_path):
+    finished = run(RUN_HERE[8].replace("run.bag", str(tmp_path / "run.bag")))
+    assert finished.returncode == 0, finished.stderr
+    assert f"ROS 1 bag: {tmp_path / 'run.bag'} (" in finished.stdout
+    assert (tmp_path / "run.bag").read_bytes().startswith(b"#ROSBAG V2.0\n")
+
+
+def test_readme_simulate_in_a_map_server_map(tmp_path):
+    room = np.full((60, 60), OCCUPIED, dtype=np.int8)
+    room[1:-1, 1:-1] = FREE
+    save_map(tmp_path / "lab", room, 0.05, (-1.0, -1.0, 0.0))
+    finished = run(RUN_HERE[9], cwd=tmp_path)
+    assert finished.returncode == 0, finished.stderr
+    assert len((tmp_path / "lab.txt").read_text(encoding="utf-8").splitlines()) > 10
