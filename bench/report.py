@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import NamedTuple
 
+from .bag_overhead import BAG_TARGET, BagOverhead
 from .class_fixture import VARIANTS
 from .class_throughput import ClassComparison, ClassThroughput
 from .grader_overhead import GraderOverhead
@@ -30,6 +31,7 @@ class BenchResults(NamedTuple):
     load_after: tuple[float, float, float]
     quick: bool
     reference: ReferenceSpeed
+    bag: BagOverhead
     parse: ParseSpeed
     overhead: GraderOverhead | None  # None: the official stages are absent
     class_throughput: ClassComparison
@@ -82,6 +84,30 @@ def table_rows(results: BenchResults) -> list[Row]:
             "",
             "≥ 20x, identical",
             _met(speedup >= 20 and reference.identical, quick),
+        ),
+    ]
+    bag = results.bag
+    rows += [
+        (
+            f"`make run` of the readable reference, {shown_path(bag.case)}: the runner, maps only",
+            _seconds(bag.plain.median),
+            str(bag.plain.count),
+            "",
+            "",
+        ),
+        (
+            f"… the same writing the bag (`--bag`, mcap, {bag.bag_bytes / 1e6:.1f} MB)",
+            _seconds(bag.with_bag.median),
+            str(bag.with_bag.count),
+            "",
+            "",
+        ),
+        (
+            "bag's cost: the run's time it adds",
+            f"{bag.added * 100:+.1f} %",
+            "",
+            f"≤ {BAG_TARGET * 100:.0f} %",
+            _met(bag.added <= BAG_TARGET, quick),
         ),
     ]
     parse = results.parse
@@ -449,6 +475,10 @@ def results_markdown(results: BenchResults) -> str:
         f"  Each round runs the readable one once and the vectorized one {repeats} times.",
         "  Bit-identical means the C map, the inflated map and every scan's update rectangle of the readable run",
         "  equal the vectorized result (the E-level map is checked by `tests/test_fast_reference.py`).",
+        "- **Bag's cost**: `mapping_assignment.runner.main` (what `make run` runs, less the interpreter's start)",
+        "  on the same case with the readable reference, drawing the two PNGs, against the same with `--bag`,",
+        "  which also records every scan's update and a copy of the map every 2 s of bag time and writes the",
+        "  mcap bag (`mapping_assignment.run_bag`). Rounds alternate the two.",
         "- **Case parsing**: the baseline (`bench.parse_speed.parse_course_style`) is the course's helper's way:",
         "  per line `split(';')`, the odometry part split on `,`, the scan part split at `[`, `int()`/`float()` of",
         "  every header value and `[float(v) for v in ranges_text.split()]` for the ranges. It builds plain lists,",

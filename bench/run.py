@@ -19,6 +19,7 @@ from typing import NamedTuple
 
 from mapping_assignment.atomic_write import write_text_atomically
 
+from .bag_overhead import BagOverheadError, measure_bag_overhead
 from .class_throughput import measure_class_comparison
 from .grader_overhead import measure_grader_overhead
 from .grader_process import GraderProcessError
@@ -89,6 +90,8 @@ def run_bench(quick: bool, scratch: Path) -> BenchResults:
     parse = measure_parse_speed(inputs.parse_log, settings.parse_rounds)
     _say(f"readable and vectorized reference on {inputs.reference_case.name}, {settings.reference_rounds} rounds")
     reference = measure_reference_speed(inputs.reference_case, settings.reference_rounds, settings.vectorized_repeats)
+    _say(f"the runner on {inputs.reference_case.name} without and with --bag, {settings.reference_rounds} rounds")
+    bag = measure_bag_overhead(inputs.reference_case, settings.reference_rounds, scratch)
     jail_problem = bubblewrap_problem()
     if jail_problem:
         _say(f"the jail's rows are skipped, the grader overhead is measured unsandboxed: {jail_problem}")
@@ -125,6 +128,7 @@ def run_bench(quick: bool, scratch: Path) -> BenchResults:
         load_average(),
         quick,
         reference,
+        bag,
         parse,
         overhead,
         klass,
@@ -152,7 +156,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with tempfile.TemporaryDirectory(prefix="bench-") as scratch:
             results = run_bench(args.quick, Path(scratch))
-    except (InputsError, GraderProcessError, StartupError) as error:
+    except (InputsError, GraderProcessError, StartupError, BagOverheadError) as error:
         print(f"bench: {error}", file=sys.stderr)
         return 1
     print(markdown_table(table_rows(results)))

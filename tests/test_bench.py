@@ -50,7 +50,15 @@ def test_quick_bench_writes_a_well_formed_table(tmp_path: Path, capsys: pytest.C
     rows = table_lines(text)
     assert all(len(cells(line)) == len(TABLE_HEADER) for line in rows)
     measures = [cells(line)[0] for line in rows[2:]]
-    for wanted in ("readable reference", "vectorized reference", "course-style parse", "`parse_log_text`"):
+    for wanted in (
+        "readable reference",
+        "vectorized reference",
+        "`make run` of the readable reference",
+        "… the same writing the bag",
+        "bag's cost",
+        "course-style parse",
+        "`parse_log_text`",
+    ):
         assert any(measure.startswith(wanted) for measure in measures), wanted
     assert any(measure.startswith("grader overhead") for measure in measures)
     assert any("(grades as designed)" in measure for measure in measures)
