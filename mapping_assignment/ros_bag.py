@@ -26,6 +26,7 @@ from typing import Any, Literal, NamedTuple
 import numpy as np
 
 from .bag_errors import BagError, BagProblem
+from .course_log import SCAN_VALUE_FIELDS
 
 __all__ = [
     "LASER_SCAN",
@@ -206,19 +207,11 @@ class MessageBuilder:
     def laser_scan(
         self, seq: int, stamp_ns: int, frame: str, values: Sequence[float], ranges: Any, intensities: Any
     ) -> Any:
-        """A LaserScan; ``values`` are its seven numbers, angle_min to range_max."""
-        angle_min, angle_max, angle_increment, time_increment, scan_time, range_min, range_max = (
-            float(value) for value in values
-        )
+        """A LaserScan; ``values`` are its seven numbers, angle_min to range_max (``SCAN_VALUE_FIELDS``)."""
+        numbers = {name: float(value) for name, value in zip(SCAN_VALUE_FIELDS, values, strict=True)}
         return self.types[LASER_SCAN](
             header=self.header(seq, stamp_ns, frame),
-            angle_min=angle_min,
-            angle_max=angle_max,
-            angle_increment=angle_increment,
-            time_increment=time_increment,
-            scan_time=scan_time,
-            range_min=range_min,
-            range_max=range_max,
+            **numbers,
             ranges=np.asarray(ranges, dtype=np.float32),
             intensities=np.asarray(intensities, dtype=np.float32),
         )

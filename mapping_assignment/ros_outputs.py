@@ -28,7 +28,7 @@ import numpy as np
 
 from .bag_errors import BagError
 from .case import Case
-from .nav2_map import save_run_maps
+from .nav2_map import INFLATED_SUFFIX, save_run_maps
 from .ros_bag import Storage, check_bag_path, rosbags_problem
 from .ros_cells import CELL_VALUES
 from .run_bag import RunBag
@@ -70,7 +70,7 @@ def add_ros_options(parser: argparse.ArgumentParser) -> None:
         const=True,
         type=Path,
         metavar="PREFIX",
-        help=f"write PREFIX.pgm/.yaml and PREFIX{'_inflated'}.pgm/.yaml as nav2's map_saver_cli does "
+        help=f"write PREFIX.pgm/.yaml and PREFIX{INFLATED_SUFFIX}.pgm/.yaml as nav2's map_saver_cli does "
         f"(default PREFIX: <out>/{DEFAULT_MAP_PREFIX})",
     )
 

@@ -4,7 +4,8 @@
 the bag together (``mapping_assignment.ros_bag`` writes it). A live node
 would wrap ``Mapping`` the same way: feed each scan and its odometry pose
 to ``update_map``, publish the update it returns, and publish the whole map
-now and then. The bag holds, every message at its header stamp:
+now and then. The bag holds, every message stored at its header stamp
+(a scan and its update at the bag time, below):
 
 ``/odom`` (nav_msgs/Odometry) and ``/scan`` (sensor_msgs/LaserScan)
     the case's messages;
@@ -233,7 +234,8 @@ def _read_update(update: Any, map_width: int, map_height: int) -> _Update | str:
     x, y, width, height = fields["x"], fields["y"], fields["width"], fields["height"]
     if width < 0 or height < 0:
         return f"its size {width}x{height} is negative"
-    if width and height and not (0 <= x and x + width <= map_width and 0 <= y and y + height <= map_height):
+    # rviz's map display refuses an update that reaches outside the map, even an empty one.
+    if not (0 <= x and x + width <= map_width and 0 <= y and y + height <= map_height):
         return f"its {width}x{height} rectangle at ({x}, {y}) is not inside the {map_width}x{map_height} map"
     try:
         data = np.asarray(getattr(update, "data", None))

@@ -493,3 +493,24 @@ def test_each_public_case_gives_a_bag_whose_updates_reproduce_its_maps(tmp_path:
     assert applied == 119 and len(compared) >= 2
     assert all(np.array_equal(rebuilt, sent) for rebuilt, sent in compared)
     np.testing.assert_array_equal(compared[-1][1], to_ros_values(read_map_png(tmp_path / "maps" / "map.png")))
+
+
+def test_a_scan_stamped_before_a_map_made_before_it_is_stored_after_that_map(tmp_path: Path) -> None:
+    records = course_records()[:30]
+    # Scan 22 is stamped before the /map due at scan 20's stamp, which holds scans 0 to 20 only.
+    late = records[22]._replace(scan_stamp_ns=records[19].scan_stamp_ns + 50_000_000)
+    assert late.scan_stamp_ns < records[0].scan_stamp_ns + PERIOD_NS == records[20].scan_stamp_ns
+    case = tmp_path / "case"
+    case.mkdir()
+    write_log(case / "case.txt", [*records[:22], late, *records[23:]])
+    (case / "case.json").write_text(params_to_json(PARAMS), encoding="utf-8")
+    bag = tmp_path / "bag"
+    _main_stdout([str(case), "--mapping", str(REFERENCE), "--out", str(tmp_path / "maps"), "--bag", str(bag)])
+    read, _, _ = read_mcap(bag)
+    assert [item.log_time for item in read] == sorted(item.log_time for item in read)
+    (stepped_back,) = [
+        item for item in read if item.topic == "/scan" and stamp_ns(item.message.header) == late.scan_stamp_ns
+    ]
+    assert stepped_back.log_time == records[21].scan_stamp_ns  # stored at the bag time, its stamp kept
+    applied, compared = rebuilt_maps(read)
+    assert applied == 29 and all(np.array_equal(rebuilt, sent) for rebuilt, sent in compared)
