@@ -19,6 +19,7 @@ __all__ = [
     "main",
     "module_closure",
     "no_pictures",
+    "no_ros_outputs",
     "output_validator",
     "report_format",
     "report_parser",

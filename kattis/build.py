@@ -67,7 +67,10 @@ OUTPUT_MIB = 8
 # Every sample is printed in the statement, and a whole case (thousands of lines, some of 20 000
 # characters) is more than problem2pdf can set: the samples are the public cases' first scans.
 SAMPLE_SCANS = 1
-_JUDGE_SUBSTITUTES = {"mapping_assignment.render": "no_pictures.py"}
+_JUDGE_SUBSTITUTES = {
+    "mapping_assignment.render": "no_pictures.py",
+    "mapping_assignment.ros_outputs": "no_ros_outputs.py",
+}
 _VARIANTS = {  # submission folder: {line of fast_solution.py: its replacement}
     "partially_accepted/e_level": {'SOLVED_LEVEL = "C"': 'SOLVED_LEVEL = "E"'},
     "partially_accepted/whole_map_update": {

@@ -27,7 +27,6 @@ from .course_log import LogFormatError
 from .grid_map import GridMap
 from .messages import pose_message, scan_message
 from .render import write_map_png
-from .ros_outputs import RosOutputError, RosOutputs, add_ros_options
 from .submission import SubmissionError, load_submission, make_mapping, student_traceback
 
 __all__ = ["RunResult", "ScanCallback", "main", "new_grid_map", "run_case"]
@@ -131,6 +130,9 @@ class _Progress:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    # Only the command line has ROS outputs: the grader's runs, which import run_case, do not load them.
+    from .ros_outputs import add_ros_options
+
     parser = argparse.ArgumentParser(
         prog="python -m mapping_assignment",
         description="Run a mapping.py on a case and draw map.png and inflated_map.png.",
@@ -145,6 +147,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Exit code 0 on success, 1 when the submission failed, 2 for bad input or an output it cannot write."""
+    from .ros_outputs import RosOutputError, RosOutputs
+
     args = build_parser().parse_args(argv)
     try:
         case = load_case(args.case)
