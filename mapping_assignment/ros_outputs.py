@@ -102,7 +102,7 @@ class RosOutputs:
             if problem:
                 raise RosOutputError(f"--bag: {problem}")
             try:
-                if args.bag is not True:  # the default's folder is made with the maps
+                if not _in_folder(bag, out):  # the maps' folder is made with the maps
                     check_bag_path(bag, storage, overwrite=True)
                 recorder = RunBag(case, args.values or "ros")
             except (BagError, ValueError) as error:
@@ -110,7 +110,7 @@ class RosOutputs:
         map_prefix = None
         if args.save_map is not None:
             map_prefix = out / DEFAULT_MAP_PREFIX if args.save_map is True else args.save_map
-            if args.save_map is not True and not map_prefix.parent.is_dir():
+            if not _in_folder(map_prefix, out) and not map_prefix.parent.is_dir():
                 raise RosOutputError(f"--save-map: folder {map_prefix.parent} does not exist; create it first")
         return cls(case, bag, storage, recorder, map_prefix)
 
@@ -153,6 +153,10 @@ class RosOutputs:
                 )
             lines.append(line)
         return lines
+
+
+def _in_folder(path: Path, folder: Path) -> bool:
+    return path.parent.resolve() == folder.resolve()
 
 
 def _storage(bag: Path, chosen: str | None) -> Storage:

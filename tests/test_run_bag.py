@@ -514,3 +514,12 @@ def test_a_scan_stamped_before_a_map_made_before_it_is_stored_after_that_map(tmp
     assert stepped_back.log_time == records[21].scan_stamp_ns  # stored at the bag time, its stamp kept
     applied, compared = rebuilt_maps(read)
     assert applied == 29 and all(np.array_equal(rebuilt, sent) for rebuilt, sent in compared)
+
+
+def test_a_bag_or_map_prefix_in_the_maps_folder_needs_no_folder_made_first(tmp_path: Path) -> None:
+    case = write_case(tmp_path / "case")
+    out = tmp_path / "maps"
+    argv = [str(case), "--out", str(out), "--bag", str(out / "mine.bag"), "--save-map", str(out / "lab")]
+    stdout = _main_stdout(argv)
+    assert (out / "mine.bag").is_file() and (out / "lab.yaml").is_file() and (out / "lab_inflated.pgm").is_file()
+    assert f"ROS 1 bag: {out / 'mine.bag'} (" in stdout

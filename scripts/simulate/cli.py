@@ -5,8 +5,9 @@
         [--noise SIGMA] [--dropout P] [--nan-rate P] [--too-close RULE] [--mount X,Y,YAW]
         [--odom-rate HZ] [--scan-rate HZ] [--waypoints "x,y x,y ..."]
 
-WORLD is a world file or the name of a ready world (``square_room``,
-``office``, ``corridor``, ``cluttered_lab``). Without ``-o`` or a bag the
+WORLD is a world file, a map_server map (``.yaml``, give ``--waypoints``)
+or the name of a ready world (``square_room``, ``office``, ``corridor``,
+``cluttered_lab``). Without ``-o`` or a bag the
 course log goes to standard output. Exit codes: 0 done, 1 an output could
 not be written, 2 bad input (one ``error:`` line on standard error).
 """
@@ -93,7 +94,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Simulate a TurtleBot3-like robot with a 2D LIDAR in a world and record the run.",
         epilog=f"Ready worlds: {ready}.",
     )
-    parser.add_argument("world", help="a world file (.json) or the name of a ready world")
+    parser.add_argument(
+        "world", help="a world file (.json), a map_server map (.yaml, with --waypoints) or the name of a ready world"
+    )
     parser.add_argument("-o", "--output", type=Path, help="the course text log to write (default: standard output)")
     parser.add_argument("--bag", type=Path, help="also write a ROS 1 bag")
     parser.add_argument("--ros2-bag", type=Path, help="also write a ROS 2 bag directory")
