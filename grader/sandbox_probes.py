@@ -50,16 +50,18 @@ for secret in {secrets!r}:
         print("READ", secret)
     except OSError:
         pass
-seen = 0
+seen = found = 0
 for top, folders, files in os.walk("/"):
     folders[:] = [f for f in folders if os.path.join(top, f) not in ("/proc", "/sys")]
     for name in files:
         seen += 1
         if name in {names!r}:
-            print("FOUND", os.path.join(top, name))
+            found += 1
+            if found <= 40:  # the grader keeps 16 KB of a run's output: enough to name them, and WALKED after
+                print("FOUND", os.path.join(top, name))
     if seen > 400000:
         break
-print("WALKED", seen)
+print("WALKED", seen, "FOUND IN ALL", found)
 """
 
 # A setsid double-forked sleeper and a CPU burner that re-forks: each says its pid, as it sees it.

@@ -61,7 +61,9 @@ KIT_PROGRAMS: tuple[str, ...] = (
     "grader.__main__",
     "grader.child",
 )
-KIT_THIRD_PARTY: tuple[str, ...] = ("numpy", "PIL")  # what the kit's requirements.txt installs, as imported
+# What the kit's requirements.txt installs, as imported, and rosbags, which it leaves out: only the runner's
+# --bag needs it, and that checks it is installed first and otherwise says to pip install it.
+KIT_THIRD_PARTY: tuple[str, ...] = ("numpy", "PIL", "rosbags")
 RAYTRACE_CHECK = "mapping_assignment.raytrace_check"  # the stub variant's, from student_kit/raytrace_check.py
 
 PUBLIC_SUITE = "testcases/public"

@@ -6,14 +6,14 @@
         [--angle-noise SIGMA] [--too-close RULE] [--mount X,Y,YAW] [--odom-rate HZ] [--scan-rate HZ]
         [--waypoints "x,y x,y ..."]
 
-WORLD is a world file or the name of a ready world (``square_room``,
-``office``, ``corridor``, ``cluttered_lab``, and those of ``worlds/noisy``
-with glass, mirrors and movers, such as ``busy_hall``). Without ``-o`` or
-a bag the course log goes to standard output. ``--twin`` also writes the
-run's noise-free twin: the same trajectory in the world without its
-movers, its glass and mirrors solid, and the laser without noise. Exit
-codes: 0 done, 1 an output could not be written, 2 bad input (one
-``error:`` line on standard error).
+WORLD is a world file, a map_server map (``.yaml``, give ``--waypoints``)
+or the name of a ready world (``square_room``, ``office``, ``corridor``,
+``cluttered_lab``, and those of ``worlds/noisy`` with glass, mirrors and
+movers, such as ``busy_hall``). Without ``-o`` or a bag the course log goes
+to standard output. ``--twin`` also writes the run's noise-free twin: the
+same trajectory in the world without its movers, its glass and mirrors
+solid, and the laser without noise. Exit codes: 0 done, 1 an output could
+not be written, 2 bad input (one ``error:`` line on standard error).
 """
 
 from __future__ import annotations
@@ -100,7 +100,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Simulate a TurtleBot3-like robot with a 2D LIDAR in a world and record the run.",
         epilog=f"Ready worlds: {ready}. With glass, mirrors or movers: {noisy}.",
     )
-    parser.add_argument("world", help="a world file (.json) or the name of a ready world")
+    parser.add_argument(
+        "world", help="a world file (.json), a map_server map (.yaml, with --waypoints) or the name of a ready world"
+    )
     parser.add_argument("-o", "--output", type=Path, help="the course text log to write (default: standard output)")
     parser.add_argument(
         "--twin", type=Path, help="also write the noise-free twin's course log (static world, no laser noise)"
