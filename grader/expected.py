@@ -13,6 +13,10 @@ in a directory as:
   every cell of the map the C-level reference wrote in that scan (free or
   occupied, changed or not), or ``null`` when it wrote none. ``format``
   changes only if this layout does.
+* ``scan_changes.json`` (public cases only, optional): the cells each scan
+  of the C-level reference changed, and the cells it wrote
+  (``mapping_assignment.scan_changes``), for the replay and the
+  first-difference message. Hidden cases never have it.
 
 Every file is written atomically and the same input always gives the same
 bytes, so regenerated outputs can be compared file by file.
@@ -30,6 +34,7 @@ import numpy as np
 from mapping_assignment.atomic_write import write_text_atomically
 from mapping_assignment.case import Case
 from mapping_assignment.render import COLOURS, read_map_png, write_map_png
+from mapping_assignment.scan_changes import CHANGES_NAME, ChangesError, ReferenceChanges, read_changes, write_changes
 
 __all__ = [
     "BOUNDS_FORMAT",
@@ -66,6 +71,7 @@ class Expected(NamedTuple):
     c_map: np.ndarray  # int8 [y, x]
     inflated: np.ndarray  # int8 [y, x]
     touched_bounds: list[Bounds | None]
+    changes: ReferenceChanges | None = None  # scan by scan, for the public cases that ship it
 
 
 def require_reference(case: Case) -> None:
@@ -159,6 +165,22 @@ def _check(expected: Expected, where: str) -> None:
     for index, box in enumerate(expected.touched_bounds):
         values = None if box is None else [int(v) if isinstance(v, int | np.integer) else v for v in box]
         _parse_box(values, f"{where}: bounds[{index}]", width, height)
+    if expected.changes is not None:
+        _check_changes(expected.changes, expected, where)
+
+
+def _check_changes(changes: ReferenceChanges, expected: Expected, where: str) -> None:
+    height, width = expected.c_map.shape
+    if (changes.changes.width, changes.changes.height) != (width, height):
+        raise ExpectedError(
+            f"{where}: {CHANGES_NAME} is for a {changes.changes.width}x{changes.changes.height} map, "
+            f"the maps are {width}x{height}; regenerate the expected outputs"
+        )
+    if changes.changes.scans != len(expected.touched_bounds):
+        raise ExpectedError(
+            f"{where}: {CHANGES_NAME} holds {changes.changes.scans} scans, {BOUNDS_NAME} "
+            f"{len(expected.touched_bounds)}; regenerate the expected outputs"
+        )
 
 
 def write_expected(directory: Path, expected: Expected) -> None:
@@ -170,6 +192,8 @@ def write_expected(directory: Path, expected: Expected) -> None:
     write_map_png(directory / C_MAP_NAME, expected.c_map)
     write_map_png(directory / INFLATED_NAME, expected.inflated)
     write_text_atomically(directory / BOUNDS_NAME, bounds_json(expected.touched_bounds))
+    if expected.changes is not None:
+        write_changes(directory / CHANGES_NAME, expected.changes)
 
 
 def _read_map(path: Path) -> np.ndarray:
@@ -203,4 +227,13 @@ def read_expected(directory: Path) -> Expected:
         raise ExpectedError(f"{bounds_path}: not UTF-8 text ({err.reason} at byte {err.start})") from None
     height, width = c_map.shape
     bounds = parse_bounds_json(text, str(bounds_path), width, height)
-    return Expected(e_map, c_map, inflated, bounds)
+    expected = Expected(e_map, c_map, inflated, bounds)
+    changes_path = directory / CHANGES_NAME
+    if not changes_path.is_file():
+        return expected
+    try:
+        changes = read_changes(changes_path)
+    except ChangesError as err:
+        raise ExpectedError(str(err)) from None
+    _check_changes(changes, expected, str(directory))
+    return expected._replace(changes=changes)

@@ -14,5 +14,6 @@ __all__ = [
     "messages",
     "render",
     "runner",
+    "scan_changes",
     "submission",
 ]

@@ -6,7 +6,9 @@ Each case is a directory ``<out>/<suite>/<name>/`` holding the course log
 (``case.txt``), the map's parameters (``case.json``), what it tests
 (``description.txt``) and the reference's outputs (``expected/``: E map,
 C map, inflated map and per scan the bounds of the cells the reference
-wrote). Everything is a function of the specifications below and their
+wrote; for a public case also ``scan_changes.json``, the cells each scan
+of the reference changed, which the student's replay and first-difference
+messages read; hidden cases ship nothing of the kind). Everything is a function of the specifications below and their
 seeds: a rerun writes the same bytes. ``--check`` regenerates into a
 temporary folder and reports every file that differs from ``--out``.
 """
@@ -30,7 +32,9 @@ from mapping_assignment.atomic_write import write_text_atomically
 from mapping_assignment.case import COURSE_PARAMS, DESCRIPTION_NAME, LOG_NAME, PARAMS_NAME, MapParams, load_case
 from mapping_assignment.course_log import write_log
 from mapping_assignment.render import read_map_png
+from mapping_assignment.scan_changes import CHANGES_NAME, ChangesError, read_changes
 from scripts.recording import Recording, ScanSample, pair_scans
+from scripts.reference_changes import reference_changes
 from scripts.simulate import ScanConfig, WaypointPath, load_world, simulate
 from scripts.simulate.world import find_world
 
@@ -169,7 +173,15 @@ def generate_case(spec: CaseSpec, directory: Path) -> int:
     write_log(directory / LOG_NAME, records)
     write_text_atomically(directory / PARAMS_NAME, _params_json(spec.params))
     write_text_atomically(directory / DESCRIPTION_NAME, spec.description + "\n")
-    expected = compute_expected(load_case(directory))
+    case = load_case(directory)
+    expected = compute_expected(case)
+    if spec.suite == "public":
+        # Only the public cases: a hidden case's changes would draw its map scan by scan.
+        changes = reference_changes(case.records, case.params)
+        final = changes.changes.map_after(changes.changes.scans - 1)
+        if changes.bounds != expected.touched_bounds or not np.array_equal(final, expected.c_map):
+            raise RuntimeError(f"{spec.name}: the per-scan changes disagree with the reference's maps; a bug")
+        expected = expected._replace(changes=changes)
     (directory / EXPECTED_DIR).mkdir(exist_ok=True)
     write_expected(directory / EXPECTED_DIR, expected)
     return len(records)
@@ -210,7 +222,10 @@ def _replace_directory(new: Path, final: Path) -> None:
 
 
 def compare_trees(wanted: Path, actual: Path) -> list[str]:
-    """The relative paths that differ between two case trees (PNG files by their pixels)."""
+    """The relative paths that differ between two case trees (PNG files by their pixels, changes by their content).
+
+    Both are compressed, and another zlib may compress the same content to other bytes.
+    """
 
     def files(root: Path) -> set[str]:
         return {str(p.relative_to(root)) for p in root.rglob("*") if p.is_file() and not p.name.startswith(".")}
@@ -221,11 +236,23 @@ def compare_trees(wanted: Path, actual: Path) -> list[str]:
     for name in sorted(wanted_files & actual_files):
         if name.endswith(".png"):
             same = np.array_equal(read_map_png(wanted / name), read_map_png(actual / name))
+        elif Path(name).name == CHANGES_NAME:
+            same = _same_changes(wanted / name, actual / name)
         else:
             same = (wanted / name).read_bytes() == (actual / name).read_bytes()
         if not same:
             differences.append(f"{name}: differs")
     return differences
+
+
+def _same_changes(wanted: Path, actual: Path) -> bool:
+    try:
+        one, other = read_changes(wanted), read_changes(actual)
+    except ChangesError:
+        return False
+    return one.bounds == other.bounds and all(
+        np.array_equal(getattr(one.changes, field), getattr(other.changes, field)) for field in one.changes._fields
+    )
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -78,6 +78,7 @@ MAPPING_ASSIGNMENT_FILES: tuple[str, ...] = (
     "messages.py",
     "render.py",
     "runner.py",
+    "scan_changes.py",
     "submission.py",
 )
 GRADER_FILES: tuple[str, ...] = (
@@ -120,6 +121,7 @@ CASE_FILES: tuple[str, ...] = (
     "expected/c_map.png",
     "expected/e_map.png",
     "expected/touched_bounds.json",
+    "expected/scan_changes.json",
 )
 
 # (importing file in the kit, module it imports inside a function) -> why

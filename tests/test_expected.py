@@ -83,7 +83,8 @@ def test_compute_expected_uses_the_case_params(case_dir: Path) -> None:
     expected = compute_expected(case)
     maps = build_reference_maps(case.records, PARAMS)
     assert expected.c_map.shape == (18, 24)
-    for got, want in zip(expected, maps, strict=True):
+    assert expected.changes is None  # only make_testcases adds them, to the public cases
+    for got, want in zip(expected[: len(maps)], maps, strict=True):
         if isinstance(want, np.ndarray):
             assert_array_equal(got, want)
         else:

@@ -59,6 +59,7 @@ MAPPING_ASSIGNMENT = [
     "messages.py",
     "render.py",
     "runner.py",
+    "scan_changes.py",
     "submission.py",
 ]
 GRADER = [
@@ -74,7 +75,7 @@ GRADER = [
     ),
 ]
 CASE_FILES = ["case.txt", "case.json", "description.txt", *(f"expected/{name}" for name in ("e_map.png", "c_map.png"))]
-CASE_FILES += ["expected/c_inflated_map.png", "expected/touched_bounds.json"]
+CASE_FILES += ["expected/c_inflated_map.png", "expected/touched_bounds.json", "expected/scan_changes.json"]
 # Variables the kit's Makefile reads from the environment, and those an outer make passes down.
 MAKE_ENVIRONMENT = {"CASE", "MAPPING", "VENV", "FEEDBACK", "MAKEFLAGS", "MFLAGS", "MAKELEVEL", "VIRTUAL_ENV"}
 NETWORK_TROUBLE = (

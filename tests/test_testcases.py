@@ -10,7 +10,8 @@ import pytest
 from conftest import REPO
 from grader.expected import read_expected
 from mapping_assignment.case import COURSE_PARAMS, load_case
-from scripts.make_testcases import CASES, compare_trees, generate_all
+from mapping_assignment.scan_changes import CHANGES_NAME
+from scripts.make_testcases import CASES, compare_trees, generate_all, generate_case
 
 TESTCASES = REPO / "testcases"
 SUITES = ("public", "hidden")
@@ -25,6 +26,29 @@ def test_checked_in_cases_equal_a_regeneration(tmp_path):
     generate_all(tmp_path)
     for suite in SUITES:
         assert compare_trees(tmp_path / suite, TESTCASES / suite) == []
+
+
+def test_regenerating_a_public_case_gives_the_same_bytes(tmp_path):
+    spec = next(spec for spec in CASES if spec.suite == "public")
+    generate_case(spec, tmp_path / "one")
+    generate_case(spec, tmp_path / "two")
+    names = sorted(p.relative_to(tmp_path / "one") for p in (tmp_path / "one").rglob("*") if p.is_file())
+    assert f"expected/{CHANGES_NAME}" in [str(name) for name in names]
+    for name in names:
+        assert (tmp_path / "one" / name).read_bytes() == (tmp_path / "two" / name).read_bytes(), name
+
+
+def test_public_cases_ship_the_reference_changes_and_hidden_cases_do_not(cases):
+    for case, spec in zip(cases, CASES, strict=True):
+        expected = read_expected(case.path / "expected")
+        if spec.suite == "hidden":
+            assert not (case.path / "expected" / CHANGES_NAME).exists()
+            assert expected.changes is None
+            continue
+        changes = expected.changes
+        assert changes is not None and changes.changes.scans == len(case.records)
+        assert changes.bounds == expected.touched_bounds
+        np.testing.assert_array_equal(changes.changes.map_after(len(case.records) - 1), expected.c_map)
 
 
 def test_four_public_and_four_hidden_cases():
