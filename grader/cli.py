@@ -21,7 +21,7 @@ from mapping_assignment.atomic_write import write_text_atomically
 from . import config
 from .batch import grade_class, secret_paths_for
 from .cgroup import available_cores
-from .feedback import format_submission, format_summary_line, write_pictures
+from .feedback import format_submission, format_summary_line, write_pictures, write_replays
 from .gradescope_results import failure_results, submission_results
 from .grading import GradeSettings
 from .jail import MODE_NAMES, MODE_VARIABLE, ModeChoice, SandboxMode, choose_mode, requested_mode
@@ -67,7 +67,9 @@ def build_parser() -> argparse.ArgumentParser:
     grade.add_argument(
         "--gradescope", type=Path, metavar="FILE", help="write Gradescope's results.json (one submission)"
     )
-    grade.add_argument("--feedback", type=Path, metavar="DIR", help="pictures of the failing public cases")
+    grade.add_argument(
+        "--feedback", type=Path, metavar="DIR", help="pictures and replay.html of the failing public cases"
+    )
     grade.add_argument(
         "--jobs", type=_jobs, default=available_cores(), help="parallel runs (default: the cores this process may use)"
     )
@@ -145,8 +147,12 @@ def _report(args: argparse.Namespace, results: list[SubmissionResult]) -> None:
     if args.feedback is not None:
         for result in results:
             pictures = write_pictures(result, args.feedback)
-            if pictures:
-                print(f"{result.submission}: {len(pictures)} pictures in {args.feedback / result.submission}/")
+            replays = write_replays(result, args.feedback)
+            if pictures or replays:
+                print(
+                    f"{result.submission}: {len(pictures)} pictures and {len(replays)} replays "
+                    f"in {args.feedback / result.submission}/ (open <case>/replay.html in a browser)"
+                )
 
 
 def choose_sandbox(requested: str | None) -> ModeChoice:
@@ -178,7 +184,8 @@ def _grade(args: argparse.Namespace) -> int:
         print(f"error: {error}", file=sys.stderr)
         _write_gradescope(args.gradescope, failure_results("grader", f"The grader could not start: {error}"))
         return 2
-    settings = GradeSettings(limits, args.reveal_hidden, secrets, mode, args.unsandboxed)
+    replays = args.feedback is not None
+    settings = GradeSettings(limits, args.reveal_hidden, secrets, mode, args.unsandboxed, replays)
     results = grade_class(submissions, cases, settings, args.jobs, args.out)
     _report(args, results)
     return 0

@@ -5,7 +5,11 @@ Texts name cells as (x, y), the way ``grid_map[x, y]`` does. Pictures
 the submission's map, and an overlay where the cells that differ are
 magenta over a faded copy of the submission's map. A submission's map that
 is not the expected size is not drawn (its size came from the sandbox, and
-the details already say it); the expected one still is.
+the details already say it); the expected one still is. A failed public
+case also gets ``replay.html``, its run scan by scan beside the reference's
+(``mapping_assignment.replay``), and, when the case ships the reference's
+changes, a detail naming the first scan and cell where the map parts from
+the reference's (``first_difference_detail``).
 
 >>> value_name(-2), value_name(0), value_name(7)
 ('occupied', 'free', '7')
@@ -21,7 +25,12 @@ import numpy as np
 from PIL import Image
 
 from mapping_assignment.atomic_write import write_bytes_atomically
+from mapping_assignment.case import Case
+from mapping_assignment.first_difference import compare_runs, difference_text
 from mapping_assignment.render import cells_to_rgb, write_map_png
+from mapping_assignment.replay import REPLAY_NAME, Rectangle, ReplayInput, write_replay
+from mapping_assignment.scan_changes import ReferenceChanges, ScanChanges
+from mapping_assignment.scan_geometry import beam_at_cell, scan_geometry
 
 from .results import CaseResult, CheckName, Detail, SubmissionResult
 from .scoring import MapDifference, MapScore, UpdateProblem, UpdateSummary
@@ -31,14 +40,17 @@ __all__ = [
     "DIFFERENCE_COLOUR",
     "check_details",
     "difference_picture",
+    "first_difference_detail",
     "format_submission",
     "format_summary_line",
     "printable",
+    "replay_input",
     "sandbox_text",
     "score_details",
     "score_summary",
     "value_name",
     "write_pictures",
+    "write_replays",
 ]
 
 DIFFERENCE_COLOUR = (255, 0, 255)
@@ -122,11 +134,34 @@ def score_summary(score: MapScore) -> str:
     return "failed: " + ", ".join(failed) if failed else ""
 
 
-def check_details(score: MapScore, lines: Sequence[int]) -> tuple[Detail, ...]:
-    """What failed in a run that reached the end, each line under its check; ``lines`` are the scans' log lines."""
+def first_difference_detail(
+    case: Case, reference: ReferenceChanges, run: ScanChanges, first_problem: UpdateProblem | None
+) -> Detail | None:
+    """The first scan after which the run's map parts from the reference's: scan, cell, values and beam.
+
+    ``None`` when the maps agree after every scan the run recorded.
+    """
+    first = compare_runs(reference.changes, run).first
+    if first is None:
+        return None
+    record = case.records[first.scan]
+    beam = beam_at_cell(scan_geometry([record], case.params), 0, first.x, first.y)
+    text = "map: " + difference_text(first, beam, record.line, record.range_min, record.range_max)
+    if first_problem is not None and first_problem.scan < first.scan:
+        text += f"; already the update of scan {first_problem.scan}, before it, is not valid (see updates)"
+    return Detail(CheckName.MAP, text)
+
+
+def check_details(score: MapScore, lines: Sequence[int], first_difference: Detail | None = None) -> tuple[Detail, ...]:
+    """What failed in a run that reached the end, each line under its check; ``lines`` are the scans' log lines.
+
+    ``first_difference`` (see ``first_difference_detail``) leads the lines of its check.
+    """
     details = []
     if score.occupancy is not None:
         details.append(Detail(CheckName.OCCUPIED, _occupancy_text(score.occupancy)))
+    if first_difference is not None:
+        details.append(first_difference)
     if score.cells is not None:
         details.append(Detail(CheckName.MAP, _difference_text("map", score.cells, "the C-level map")))
     if not score.checks.updates:
@@ -208,6 +243,34 @@ def _write_picture(path: Path, picture: np.ndarray) -> None:
     buffer = io.BytesIO()
     Image.fromarray(picture).save(buffer, format="PNG")
     write_bytes_atomically(path, buffer.getvalue())
+
+
+def replay_input(
+    case: Case,
+    title: str,
+    run: ScanChanges,
+    rectangles: Sequence[Rectangle | None],
+    reference: ReferenceChanges | None,
+    problems: Sequence[UpdateProblem],
+    notes: Sequence[str] = (),
+) -> ReplayInput:
+    """What the replay of a graded run shows: its map, its rectangles and the reasons its updates are not valid."""
+    lines = [record.line for record in case.records]
+    reasons = [(problem.scan, _problem_text(problem, lines)) for problem in problems if problem.scan < run.scans]
+    return ReplayInput(case, title, run, list(rectangles), reference, reasons, list(notes))
+
+
+def write_replays(result: SubmissionResult, directory: Path) -> list[Path]:
+    """``replay.html`` of every failing public case under ``directory/<submission>/<case>/``."""
+    written = []
+    for case in result.cases:
+        if case.replay is None or case.hidden:
+            continue
+        folder = directory / result.submission / case.name
+        folder.mkdir(parents=True, exist_ok=True)
+        write_replay(folder / REPLAY_NAME, case.replay)
+        written.append(folder / REPLAY_NAME)
+    return written
 
 
 def write_pictures(result: SubmissionResult, directory: Path) -> list[Path]:

@@ -4,6 +4,10 @@ The verdict comes from how the run ended (``grader.sandbox``) and, for a
 run that reached the end, from its points (``grader.scoring``): AC with
 every point, WA otherwise; a run that did not reach the end scores 0.
 Hidden cases keep their details to themselves unless ``reveal_hidden``.
+A public case's run is also recorded scan by scan from the frames the
+checks accept (``ScanChecker``'s history): with the reference's changes a
+failed case names its first difference, and with ``replays`` it keeps the
+run for its replay page (only then: a class's results stay small).
 """
 
 from __future__ import annotations
@@ -12,9 +16,11 @@ import threading
 import traceback
 from typing import NamedTuple
 
+from mapping_assignment.replay import MAX_RECORDED_CHANGES, ReplayInput
+
 from . import config
 from .child_pool import ChildPool
-from .feedback import check_details, printable, score_summary
+from .feedback import check_details, first_difference_detail, printable, replay_input, score_summary
 from .jail import SandboxMode, choose_mode, requested_mode
 from .limits import Limits
 from .monitor import RunStatus, SandboxRun
@@ -41,6 +47,7 @@ class GradeSettings(NamedTuple):
     secret_paths: tuple[str, ...] = ()  # what a dedicated-uid run must be unable to read (checked before grading)
     sandbox: SandboxMode | None = None  # None: the strongest mode that works here (``sandbox_mode``)
     unsandboxed_hidden: bool = False  # grade hidden cases even without a sandbox (--unsandboxed)
+    replays: bool = False  # keep each failed public case's run for its replay page (--feedback)
 
     def sandbox_mode(self) -> SandboxMode:
         """The mode runs use: ``sandbox``, else $GRADER_SANDBOX, else the strongest that works here."""
@@ -61,6 +68,7 @@ def case_result(
     score: MapScore | None = None,
     details: tuple[Detail, ...] = (),
     maps: CaseMaps | None = None,
+    replay: ReplayInput | None = None,
 ) -> CaseResult:
     """The result of ``case`` from what is known of it: no run and no score mean 0 points and nothing checked.
 
@@ -84,6 +92,7 @@ def case_result(
         output=printable(run.output) if run is not None else "",
         maps=maps,
         isolation=dict(run.isolation) if run is not None and run.isolation is not None else None,
+        replay=replay,
     )
 
 
@@ -96,8 +105,9 @@ def _result(
     score: MapScore | None = None,
     details: tuple[Detail, ...] = (),
     maps: CaseMaps | None = None,
+    replay: ReplayInput | None = None,
 ) -> CaseResult:
-    result = case_result(case, verdict, message, run, score, details, maps)
+    result = case_result(case, verdict, message, run, score, details, maps, replay)
     if case.hidden and not settings.reveal_hidden:
         return result._replace(
             message=f"{verdict.meaning} (hidden case: only the verdict and points are shown)",
@@ -105,6 +115,7 @@ def _result(
             details=(),
             output="",
             maps=None,
+            replay=None,
         )
     return result
 
@@ -173,7 +184,11 @@ def _grade(
         return refused._replace(message=REFUSED_HIDDEN, isolation={"mode": mode.value})
     params = case.case.params
     shape = (params.height, params.width)
-    checker = ScanChecker(shape)
+    # Recorded for a replay or a first difference, which hidden cases never show.
+    outputs = case.outputs
+    ships_changes = outputs.done() and outputs.exception() is None and outputs.result().changes is not None
+    recording = not case.hidden and (settings.replays or ships_changes)
+    checker = ScanChecker(shape, history=MAX_RECORDED_CHANGES if recording else 0)
     run = run_in_sandbox(
         submission.files,
         case.case,
@@ -184,18 +199,39 @@ def _grade(
         cancel,
         children.take() if children is not None else None,
     )
+    title = f"{submission.name}: {submission.path.name} on {case.name}"
     if run.status is not RunStatus.DONE or run.done is None:
         verdict, message = _failure_verdict(run, settings.limits)
-        return _result(case, verdict, _clean_paths(message, run, submission), settings, run)
+        message = _clean_paths(message, run, submission)
+        note = f"partial: {verdict.value} ({verdict.meaning}) after {checker.scans} scans; this replay shows them"
+        replay = _replay(case, checker, title, [note]) if settings.replays else None
+        return _result(case, verdict, message, settings, run, replay=replay)
     inflated = run.done.inflated
     expected = case.expected  # a computed case's outputs may have been computed while the run went on
     updates = checker.summary(expected.touched_bounds)
     score = score_maps(expected, checker.cells, inflated, updates, run.done.inflated_error)
-    details = check_details(score, case.lines)
     points = score.e + score.c
     verdict = Verdict.AC if points == config.POINTS_PER_CASE else Verdict.WA
+    first = None
+    recorded = checker.recorded()
+    if verdict is Verdict.WA and expected.changes is not None and recorded is not None:
+        first = first_difference_detail(case.case, expected.changes, recorded, updates.first)
+    details = check_details(score, case.lines, first)
     message = score_summary(score)
-    maps = None
+    maps = replay = None
     if verdict is Verdict.WA:
         maps = CaseMaps(expected.c_map, checker.cells.copy(), expected.inflated, inflated)
-    return _result(case, verdict, message, settings, run, score, details, maps)
+        replay = _replay(case, checker, title, []) if settings.replays else None
+    return _result(case, verdict, message, settings, run, score, details, maps, replay)
+
+
+def _replay(case: GradingCase, checker: ScanChecker, title: str, notes: list[str]) -> ReplayInput | None:
+    """The replay of what ``checker`` recorded; ``None`` for a hidden case or a run that reported no scan."""
+    recorded = checker.recorded()
+    if recorded is None or not recorded.scans or not case.outputs.done() or case.outputs.exception() is not None:
+        return None
+    expected = case.expected
+    problems = checker.problems(expected.touched_bounds)
+    if checker.history is not None and checker.history.stopped:
+        notes = [*notes, checker.history.stopped]
+    return replay_input(case.case, title, recorded, checker.rectangles, expected.changes, problems, notes)

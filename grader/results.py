@@ -2,7 +2,8 @@
 
 ``CaseResult`` carries what is shown and recorded (its text already
 follows the hidden-case policy); ``CaseMaps`` the maps behind a failed
-public case, for pictures, and is never written to a record.
+public case, for pictures, and ``replay`` its run scan by scan, for the
+replay page; neither is ever written to a record.
 
 A case's details are ``Detail`` lines, each under the check it explains
 (``CheckName``), so a renderer picks a level's lines by key, never by
@@ -18,13 +19,16 @@ reading the text:
 from __future__ import annotations
 
 from enum import Enum
-from typing import Literal, NamedTuple
+from typing import TYPE_CHECKING, Literal, NamedTuple
 
 import numpy as np
 
 from . import config
 from .scoring import Checks
 from .verdict import Verdict
+
+if TYPE_CHECKING:
+    from mapping_assignment.replay import ReplayInput
 
 __all__ = ["CaseMaps", "CaseResult", "CheckName", "Detail", "Level", "SubmissionResult"]
 
@@ -75,6 +79,7 @@ class CaseResult(NamedTuple):
     output: str = ""  # what the submission printed, cut (public cases)
     maps: CaseMaps | None = None
     isolation: dict[str, object] | None = None  # what the sandbox reported; not part of the record
+    replay: ReplayInput | None = None  # a failed public case's run scan by scan; not part of the record
 
     def detail_lines(self, level: Level | None = None) -> tuple[str, ...]:
         """The text of the details, or of those about ``level``'s checks."""

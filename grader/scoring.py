@@ -22,6 +22,8 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from mapping_assignment.scan_changes import ChangeRecorder, ScanChanges
+
 from . import config
 from .channel import ChannelError, ScanFrame, UpdateFacts
 
@@ -140,14 +142,20 @@ class ScanChecker:
     Nothing here is allocated from a shape the child reported: the map is
     the case's, or a copy of a whole map the reader already holds, and that
     is never larger than the case's map.
+
+    With a ``history`` budget it also keeps what each checked scan changed
+    and the rectangle it returned (``history``, ``rectangles``), for the
+    replay and the first difference, up to that many changed cells in all.
     """
 
-    def __init__(self, shape: tuple[int, int]) -> None:
+    def __init__(self, shape: tuple[int, int], history: int = 0) -> None:
         self.shape = shape
         self.cells = np.full(shape, -1, dtype=np.int8)
         self.scans = 0
         self.found: list[_Found] = []
         self.pending: list[_Pending] = []
+        self.history = ChangeRecorder(shape[1], shape[0], history) if history else None
+        self.rectangles: list[tuple[int, int, int, int] | None] = []
 
     def add(self, frame: ScanFrame) -> None:
         outcome = self._check(frame.index, frame.update, self._apply(frame))
@@ -156,9 +164,31 @@ class ScanChecker:
         elif outcome is not None:
             self.pending.append(outcome)
         self.scans += 1
+        if self.history is not None:
+            self._remember(self.history, frame)
+
+    def _remember(self, history: ChangeRecorder, frame: ScanFrame) -> None:
+        if frame.full is not None:
+            height, width = frame.shape
+            history.stop(f"update_map returned a {width}x{height} map on scan {frame.index}, not the case's")
+        else:
+            history.add(frame.changed, frame.values)
+        if history.scans > len(self.rectangles):
+            update = frame.update
+            readable = not update.error and update.data is not None
+            self.rectangles.append((update.x, update.y, update.width, update.height) if readable else None)
+
+    def recorded(self) -> ScanChanges | None:
+        """What the scans recorded so far changed (see ``history``), or ``None`` without a budget."""
+        return self.history.result() if self.history is not None else None
 
     def summary(self, touched: Sequence[Bounds | None]) -> UpdateSummary:
         """Every scan's verdict, now that the reference's bounds are known."""
+        problems = self.problems(touched)
+        return UpdateSummary(self.scans, len(problems), problems[0] if problems else None)
+
+    def problems(self, touched: Sequence[Bounds | None]) -> list[UpdateProblem]:
+        """Every invalid update, in scan order, now that the reference's bounds are known."""
 
         def allowed(scan: int) -> Bounds | None:
             return touched[scan] if scan < len(touched) else None
@@ -174,10 +204,8 @@ class ScanChecker:
             else:
                 continue
             found.append(_Found(scan, rectangle, reason, needed))
-        if not found:
-            return UpdateSummary(self.scans, 0, None)
-        first = min(found, key=lambda problem: problem.scan)
-        return UpdateSummary(self.scans, len(found), UpdateProblem(*first, allowed(first.scan)))
+        found.sort(key=lambda problem: problem.scan)
+        return [UpdateProblem(*problem, allowed(problem.scan)) for problem in found]
 
     def _apply(self, frame: ScanFrame) -> Bounds | str | None:
         """Apply the frame to the map; the bounds of the changed cells, or why they are unknown."""

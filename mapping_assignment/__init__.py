@@ -1,7 +1,8 @@
 """The student's side of the mapping assignment kit.
 
 ``mapping.py`` is the file to edit; ``python -m mapping_assignment CASE``
-runs it on a case and draws the maps it builds.
+runs it on a case and draws the maps it builds, and ``replay.html``, the
+run scan by scan (``replay``).
 """
 
 __all__ = [
@@ -9,11 +10,14 @@ __all__ = [
     "case",
     "course_imports",
     "course_log",
+    "first_difference",
     "grid_map",
     "local",
     "messages",
     "render",
+    "replay",
     "runner",
     "scan_changes",
+    "scan_geometry",
     "submission",
 ]

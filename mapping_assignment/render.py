@@ -33,6 +33,7 @@ __all__ = [
     "COLOURS",
     "MAX_PICTURE_CELLS",
     "OTHER_COLOUR",
+    "VALUE_NAMES",
     "cells_to_rgb",
     "check_drawable",
     "read_map_png",
@@ -49,6 +50,7 @@ COLOURS: dict[int, tuple[int, int, int]] = {
     C_SPACE: (255, 0, 0),
 }
 OTHER_COLOUR = (0, 0, 255)  # any value that is none of the four
+VALUE_NAMES: dict[int, str] = {UNKNOWN: "unknown", FREE: "free", OCCUPIED: "occupied", C_SPACE: "C-space"}
 # Below Pillow's decompression-bomb limit (about 89 million pixels), so every picture written here reads back.
 MAX_PICTURE_CELLS = 1 << 26
 

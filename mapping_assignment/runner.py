@@ -5,8 +5,11 @@
 CASE is a course log (``.txt``) or a case directory of ``testcases/``.
 For every line of the log the runner builds the ``PoseStamped`` and
 ``LaserScan`` messages, calls ``update_map``, and at the end calls
-``inflate_map`` on a deep copy of the map. It writes ``map.png`` and
-``inflated_map.png`` to DIR (default ``maps/<case name>/``).
+``inflate_map`` on a deep copy of the map. It writes ``map.png``,
+``inflated_map.png`` and ``replay.html`` (the run scan by scan, beside the
+reference's for a public case: ``mapping_assignment.replay``) to DIR
+(default ``maps/<case name>/``); when the submission fails, the replay of
+the scans before the failure.
 """
 
 from __future__ import annotations
@@ -151,25 +154,41 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     out = args.out if args.out is not None else Path("maps") / case.name
     progress = _Progress(len(case.records), sys.stderr)
+    from .replay import REPLAY_NAME, ReplayRecorder, write_replay  # only the command line draws a replay
+
+    recorder = ReplayRecorder(case.params)
+
+    def on_scan(index: int, grid_map: Any, update: Any) -> None:
+        progress(index, grid_map, update)
+        recorder(index, grid_map, update)
+
+    title = f"{args.mapping.name} on {case.name}"
     started = time.perf_counter()
     try:
         module = load_submission(args.mapping)
         mapping = make_mapping(module, case.params.radius, args.optional)
-        result = run_case(mapping, case, args.mapping.resolve(), on_scan=progress)
+        result = run_case(mapping, case, args.mapping.resolve(), on_scan=on_scan)
         cells = grid_cells(result.grid_map, "the map update_map returned")
         inflated = grid_cells(result.inflated, "the map inflate_map returned")
     except SubmissionError as error:
         progress.clear()
         print(f"{args.mapping} failed in {error.phase}:\n{error.details}", file=sys.stderr)
+        if recorder.recorder.scans:
+            out.mkdir(parents=True, exist_ok=True)
+            note = f"partial: {args.mapping.name} failed in {error.phase}; this replay shows the scans before"
+            write_replay(out / REPLAY_NAME, recorder.replay(case, title, [note]))
+            print(f"replay of the scans before the failure: {out / REPLAY_NAME}", file=sys.stderr)
         return 1
     progress.clear()
     out.mkdir(parents=True, exist_ok=True)
     write_map_png(out / "map.png", cells)
     write_map_png(out / "inflated_map.png", inflated)
+    first = write_replay(out / REPLAY_NAME, recorder.replay(case, title))
     elapsed = time.perf_counter() - started
     print(
         f"{case.name}: {result.scans} scans in {elapsed:.2f} s "
         f"(update_map {result.update_seconds:.2f} s, inflate_map {result.inflate_seconds:.2f} s); "
         f"maps in {out}/"
     )
+    print(f"replay: {out / REPLAY_NAME} (open it in a browser)" + (f"; {first}" if first else ""))
     return 0

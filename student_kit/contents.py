@@ -68,6 +68,7 @@ MAPPING_ASSIGNMENT_FILES: tuple[str, ...] = (
     "case.py",
     "course_imports.py",
     "course_log.py",
+    "first_difference.py",
     "grid_map.py",
     "local/__init__.py",
     "local/geometry_msgs.py",
@@ -77,8 +78,11 @@ MAPPING_ASSIGNMENT_FILES: tuple[str, ...] = (
     "local/std_msgs.py",
     "messages.py",
     "render.py",
+    "replay.py",
+    "replay_template.html",
     "runner.py",
     "scan_changes.py",
+    "scan_geometry.py",
     "submission.py",
 )
 GRADER_FILES: tuple[str, ...] = (

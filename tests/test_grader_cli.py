@@ -209,6 +209,7 @@ def test_feedback_pictures_show_expected_got_and_difference(suite: Path, tmp_pat
         "inflated_map_difference.png",
         "map.png",
         "map_difference.png",
+        "replay.html",
     ]
     expected = read_expected(suite / "public" / "public_1" / "expected")
     assert np.array_equal(read_map_png(folder / "expected_map.png"), expected.c_map)

@@ -208,7 +208,11 @@ def test_missing_mapping_file_exits_2(small_case, tmp_path, capsys):
 def test_default_output_is_maps_slash_case_name(small_case, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert main([str(small_case), "--mapping", str(STUB)]) == 0
-    assert sorted(p.name for p in (tmp_path / "maps" / "small").iterdir()) == ["inflated_map.png", "map.png"]
+    assert sorted(p.name for p in (tmp_path / "maps" / "small").iterdir()) == [
+        "inflated_map.png",
+        "map.png",
+        "replay.html",
+    ]
 
 
 def test_case_directory_params_reach_the_map(tmp_path):

@@ -48,6 +48,7 @@ MAPPING_ASSIGNMENT = [
     "case.py",
     "course_imports.py",
     "course_log.py",
+    "first_difference.py",
     "grid_map.py",
     "local/__init__.py",
     "local/geometry_msgs.py",
@@ -58,8 +59,11 @@ MAPPING_ASSIGNMENT = [
     "mapping.py",
     "messages.py",
     "render.py",
+    "replay.py",
+    "replay_template.html",
     "runner.py",
     "scan_changes.py",
+    "scan_geometry.py",
     "submission.py",
 ]
 GRADER = [
