@@ -57,13 +57,13 @@ def reference_changes(records: Sequence[ScanRecord], params: MapParams) -> Refer
             end_x, end_y = ends.end_x[scan_beams], ends.end_y[scan_beams]
             hit = _inside(end_x, end_y, params)
             end_cells = end_y[hit] * width + end_x[hit]
-            written = np.unique(np.concatenate((free_cells, end_cells)))
+            written = np.concatenate((free_cells, end_cells))  # with repeats
             before = flat[written]
             flat[free_cells] = FREE
             flat[end_cells] = OCCUPIED  # after every free cell of the scan, as the reference writes them
-            after = flat[written]
-            changed = after != before
-            recorder.add(written[changed], after[changed])
+            # Most writes rewrite a cell's value: sort only the few that changed one.
+            changed = np.unique(written[flat[written] != before])
+            recorder.add(changed, flat[changed])
             if written.size:
                 rows, columns = np.divmod(written, width)
                 bounds.append((int(columns.min()), int(rows.min()), int(columns.max()), int(rows.max())))

@@ -29,7 +29,8 @@ def test_checked_in_cases_equal_a_regeneration(tmp_path):
 
 
 def test_regenerating_a_public_case_gives_the_same_bytes(tmp_path):
-    spec = next(spec for spec in CASES if spec.suite == "public")
+    # Five seconds of the first public case: every file of a public case, quickly.
+    spec = next(spec for spec in CASES if spec.suite == "public")._replace(duration=5.0)
     generate_case(spec, tmp_path / "one")
     generate_case(spec, tmp_path / "two")
     names = sorted(p.relative_to(tmp_path / "one") for p in (tmp_path / "one").rglob("*") if p.is_file())
