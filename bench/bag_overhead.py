@@ -14,7 +14,7 @@ import io
 from pathlib import Path
 from typing import NamedTuple
 
-from mapping_assignment.runner import main
+from mapping_assignment.run_command import main
 
 from .reference_speed import READABLE_REFERENCE
 from .timing import Timing, time_alternating

@@ -508,7 +508,7 @@ def results_markdown(results: BenchResults) -> str:
         f"  Each round runs the readable one once and the vectorized one {repeats} times.",
         "  Bit-identical means the C map, the inflated map and every scan's update rectangle of the readable run",
         "  equal the vectorized result (the E-level map is checked by `tests/test_fast_reference.py`).",
-        "- **Bag's cost**: `mapping_assignment.runner.main` (what `make run` runs, less the interpreter's start)",
+        "- **Bag's cost**: `mapping_assignment.run_command.main` (what `make run` runs, less the interpreter's start)",
         "  on the same case with the readable reference, drawing the two PNGs, against the same with `--bag`,",
         "  which also records every scan's update and a copy of the map every 2 s of bag time and writes the",
         "  mcap bag (`mapping_assignment.run_bag`). Rounds alternate the two.",

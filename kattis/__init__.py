@@ -19,7 +19,6 @@ __all__ = [
     "judging",
     "main",
     "no_pictures",
-    "no_ros_outputs",
     "output_validator",
     "report_text",
 ]

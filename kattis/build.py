@@ -70,7 +70,6 @@ OUTPUT_MIB = 8
 SAMPLE_SCANS = 1
 _JUDGE_SUBSTITUTES = {
     "mapping_assignment.render": "no_pictures.py",
-    "mapping_assignment.ros_outputs": "no_ros_outputs.py",
 }
 _VARIANTS = {  # submission folder: {line of fast_solution.py: its replacement}
     "partially_accepted/e_level": {'SOLVED_LEVEL = "C"': 'SOLVED_LEVEL = "E"'},

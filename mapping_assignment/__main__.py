@@ -2,6 +2,6 @@
 
 import sys
 
-from .runner import main
+from .run_command import main
 
 sys.exit(main())

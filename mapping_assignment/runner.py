@@ -1,37 +1,25 @@
-"""Run a submission on a case and draw the maps it builds.
+"""Run a submission on a case: the one loop the command line, the grader's child and the Kattis judge share.
 
-    python -m mapping_assignment CASE [--mapping FILE] [--out DIR] [--optional TEXT]
-        [--bag [OUT] [--storage mcap|sqlite3] [--values ros|course]] [--save-map [PREFIX]]
-
-CASE is a course log (``.txt``) or a case directory of ``testcases/``.
-For every line of the log the runner builds the ``PoseStamped`` and
-``LaserScan`` messages, calls ``update_map``, and at the end calls
-``inflate_map`` on a deep copy of the map. It writes ``map.png`` and
-``inflated_map.png`` to DIR (default ``maps/<case name>/``), and with
-``--bag`` and ``--save-map`` a bag of the run and nav2 map files
-(``mapping_assignment.ros_outputs``).
+For every line of the log ``run_case`` builds the ``PoseStamped`` and
+``LaserScan`` messages, calls ``update_map`` and hands what it returned to
+``on_scan``; at the end it calls ``inflate_map`` on a deep copy of the map.
+The command line that draws the maps is ``mapping_assignment.run_command``.
 """
 
 from __future__ import annotations
 
-import argparse
 import copy
-import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, NamedTuple, TextIO
+from typing import Any, NamedTuple
 
-from .case import Case, CaseError, MapParams, load_case
-from .course_log import LogFormatError
+from .case import Case, MapParams
 from .grid_map import GridMap
 from .messages import pose_message, scan_message
-from .render import write_map_png
-from .submission import SubmissionError, load_submission, make_mapping, student_traceback
+from .submission import SubmissionError, student_traceback
 
-__all__ = ["RunResult", "ScanCallback", "main", "new_grid_map", "run_case"]
-
-STUB_PATH = Path(__file__).with_name("mapping.py")
+__all__ = ["RunResult", "ScanCallback", "grid_cells", "new_grid_map", "run_case"]
 
 # Called after every scan with its index, the map and the update returned.
 ScanCallback = Callable[[int, Any, Any], None]
@@ -107,90 +95,3 @@ def grid_cells(grid_map: Any, what: str) -> Any:
     if not isinstance(grid_map, GridMap):
         raise SubmissionError(what, f"expected the GridMap, got {_describe(grid_map)}")
     return grid_map.cells()
-
-
-class _Progress:
-    """A one-line progress counter on a terminal; silent when output is a file."""
-
-    def __init__(self, total: int, stream: TextIO) -> None:
-        self.total = total
-        self.stream = stream
-        self.active = stream.isatty()
-        self.step = max(1, total // 100)
-
-    def __call__(self, index: int, grid_map: Any, update: Any) -> None:
-        if self.active and (index % self.step == 0 or index + 1 == self.total):
-            self.stream.write(f"\rscan {index + 1}/{self.total}")
-            self.stream.flush()
-
-    def clear(self) -> None:
-        if self.active:
-            self.stream.write("\r" + " " * 40 + "\r")
-            self.stream.flush()
-
-
-def build_parser() -> argparse.ArgumentParser:
-    # Only the command line has ROS outputs: the grader's runs, which import run_case, do not load them.
-    from .ros_outputs import add_ros_options
-
-    parser = argparse.ArgumentParser(
-        prog="python -m mapping_assignment",
-        description="Run a mapping.py on a case and draw map.png and inflated_map.png.",
-    )
-    parser.add_argument("case", type=Path, help="a course log (.txt) or a case directory")
-    parser.add_argument("--mapping", type=Path, default=STUB_PATH, help="the mapping.py to run (default: %(default)s)")
-    parser.add_argument("--out", type=Path, help="where to write the maps (default: maps/<case name>/)")
-    parser.add_argument("--optional", help="passed as the 'optional' argument of Mapping(...)")
-    add_ros_options(parser)
-    return parser
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Exit code 0 on success, 1 when the submission failed, 2 for bad input or an output it cannot write."""
-    from .ros_outputs import RosOutputError, RosOutputs
-
-    args = build_parser().parse_args(argv)
-    try:
-        case = load_case(args.case)
-    except (CaseError, LogFormatError, OSError) as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 2
-    if not args.mapping.is_file():
-        print(f"error: {args.mapping}: no such file", file=sys.stderr)
-        return 2
-    out = args.out if args.out is not None else Path("maps") / case.name
-    try:
-        ros = RosOutputs.from_args(args, case, out)
-    except RosOutputError as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 2
-    progress = _Progress(len(case.records), sys.stderr)
-    started = time.perf_counter()
-    try:
-        module = load_submission(args.mapping)
-        mapping = make_mapping(module, case.params.radius, args.optional)
-        result = run_case(mapping, case, args.mapping.resolve(), on_scan=ros.hook(progress))
-        cells = grid_cells(result.grid_map, "the map update_map returned")
-        inflated = grid_cells(result.inflated, "the map inflate_map returned")
-    except SubmissionError as error:
-        progress.clear()
-        print(f"{args.mapping} failed in {error.phase}:\n{error.details}", file=sys.stderr)
-        return 1
-    progress.clear()
-    out.mkdir(parents=True, exist_ok=True)
-    write_map_png(out / "map.png", cells)
-    write_map_png(out / "inflated_map.png", inflated)
-    try:
-        written = ros.write(cells, inflated)
-    except RosOutputError as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 2
-    elapsed = time.perf_counter() - started
-    print(
-        f"{case.name}: {result.scans} scans in {elapsed:.2f} s "
-        f"(update_map {result.update_seconds:.2f} s, inflate_map {result.inflate_seconds:.2f} s); "
-        f"maps in {out}/"
-    )
-    for line in written:
-        print(line)
-    return 0

@@ -10,7 +10,8 @@ Python files
     (``student_kit.raytrace_stub``) and the package gains
     ``raytrace_check.py`` (from ``student_kit/``). The selector refuses any
     import of a solution, so nothing shipped can reach one, not even inside
-    a function.
+    a function. Beside them, the data files the modules read
+    (``KIT_PACKAGE_DATA``: the replay viewer's page).
 ``testcases/public/<case>/``
     Every public case with the files of ``CASE_FILES``: the log, the map
     parameters, the description and the expected maps and update bounds.
@@ -40,6 +41,7 @@ from .template import Raytrace
 __all__ = [
     "CASE_FILES",
     "KIT_FOLDER",
+    "KIT_PACKAGE_DATA",
     "KIT_PROGRAMS",
     "KIT_THIRD_PARTY",
     "PUBLIC_SUITE",
@@ -65,6 +67,8 @@ KIT_PROGRAMS: tuple[str, ...] = (
 # --bag needs it, and that checks it is installed first and otherwise says to pip install it.
 KIT_THIRD_PARTY: tuple[str, ...] = ("numpy", "PIL", "rosbags")
 RAYTRACE_CHECK = "mapping_assignment.raytrace_check"  # the stub variant's, from student_kit/raytrace_check.py
+# Files the kit's modules read at run time, which no import names.
+KIT_PACKAGE_DATA: tuple[str, ...] = ("mapping_assignment/replay_template.html",)
 
 PUBLIC_SUITE = "testcases/public"
 CASE_FILES: tuple[str, ...] = (
@@ -75,6 +79,7 @@ CASE_FILES: tuple[str, ...] = (
     "expected/c_map.png",
     "expected/e_map.png",
     "expected/touched_bounds.json",
+    "expected/scan_changes.json",
 )
 
 _KIT_FILES_DIR = "student_kit/kit_files"
@@ -129,6 +134,7 @@ def kit_entries(repo: Path, raytrace: Raytrace) -> list[KitFile]:
             entries.append(KitFile(path, _RAYTRACE_CHECK_SOURCE))
         else:
             entries.append(KitFile(path, path))
+    entries += [KitFile(path, path) for path in KIT_PACKAGE_DATA]
     for case in _public_cases(repo):
         entries += [KitFile(f"{PUBLIC_SUITE}/{case}/{name}", f"{PUBLIC_SUITE}/{case}/{name}") for name in CASE_FILES]
     entries += [

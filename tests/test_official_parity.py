@@ -12,7 +12,7 @@ import pytest
 
 from conftest import REFERENCE, STAGES
 from mapping_assignment.render import read_map_png
-from mapping_assignment.runner import main
+from mapping_assignment.run_command import main
 
 
 @pytest.mark.slow

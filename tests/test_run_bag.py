@@ -36,7 +36,7 @@ from mapping_assignment.cells import OCCUPIED
 from mapping_assignment.course_log import ScanRecord, write_log
 from mapping_assignment.render import read_map_png
 from mapping_assignment.ros_cells import to_ros_values
-from mapping_assignment.runner import main
+from mapping_assignment.run_command import main
 
 SEPARATOR = "\n" + "=" * 80 + "\n"
 # The standard definitions of every type in the bag, as common_interfaces, geometry2 and navigation_msgs declare
@@ -422,6 +422,7 @@ def test_default_bag_is_run_in_the_maps_folder_and_replaced_on_a_rerun(tmp_path:
         "map.yaml",
         "map_inflated.pgm",
         "map_inflated.yaml",
+        "replay.html",
         "run",
     ]
     assert f"nav2 map files: {out / 'map.yaml'} (map.pgm), {out / 'map_inflated.yaml'} (map_inflated.pgm)" in stdout
@@ -467,7 +468,7 @@ def test_runner_without_bag_imports_no_rosbags(tmp_path: Path) -> None:
     case = write_case(tmp_path / "case")
     program = (
         "import sys\n"
-        "from mapping_assignment.runner import main\n"
+        "from mapping_assignment.run_command import main\n"
         f"code = main([{str(case)!r}, '--out', {str(tmp_path / 'maps')!r}, '--save-map'])\n"
         "print(code, sorted(name for name in sys.modules if name.split('.')[0] in ('rosbags', 'yaml')))\n"
     )

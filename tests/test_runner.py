@@ -12,7 +12,8 @@ from mapping_assignment.case import load_case
 from mapping_assignment.cells import CELL_COLOURS as COLOURS
 from mapping_assignment.course_log import write_log
 from mapping_assignment.render import read_map_png
-from mapping_assignment.runner import main, run_case
+from mapping_assignment.run_command import main
+from mapping_assignment.runner import run_case
 from mapping_assignment.submission import load_submission, make_mapping
 
 COURSE_STYLE = REPO / "tests" / "solutions" / "course_style_mapping.py"
@@ -209,7 +210,11 @@ def test_missing_mapping_file_exits_2(small_case, tmp_path, capsys):
 def test_default_output_is_maps_slash_case_name(small_case, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert main([str(small_case), "--mapping", str(STUB)]) == 0
-    assert sorted(p.name for p in (tmp_path / "maps" / "small").iterdir()) == ["inflated_map.png", "map.png"]
+    assert sorted(p.name for p in (tmp_path / "maps" / "small").iterdir()) == [
+        "inflated_map.png",
+        "map.png",
+        "replay.html",
+    ]
 
 
 def test_case_directory_params_reach_the_map(tmp_path):

@@ -50,6 +50,7 @@ MAPPING_ASSIGNMENT = [
     "cells.py",
     "course_imports.py",
     "course_log.py",
+    "first_difference.py",
     "grid_map.py",
     "local/__init__.py",
     "local/geometry_msgs.py",
@@ -61,12 +62,17 @@ MAPPING_ASSIGNMENT = [
     "messages.py",
     "nav2_map.py",
     "render.py",
+    "replay.py",
+    "replay_template.html",
     "ros_bag.py",
     "ros_cells.py",
     "ros_outputs.py",
     "run_bag.py",
+    "run_command.py",
     "run_facts.py",
     "runner.py",
+    "scan_changes.py",
+    "scan_geometry.py",
     "scan_report.py",
     "submission.py",
 ]
@@ -83,7 +89,7 @@ GRADER = [
     ),
 ]
 CASE_FILES = ["case.txt", "case.json", "description.txt", *(f"expected/{name}" for name in ("e_map.png", "c_map.png"))]
-CASE_FILES += ["expected/c_inflated_map.png", "expected/touched_bounds.json"]
+CASE_FILES += ["expected/c_inflated_map.png", "expected/touched_bounds.json", "expected/scan_changes.json"]
 # Variables the kit's Makefile reads from the environment, and those an outer make passes down.
 MAKE_ENVIRONMENT = {"CASE", "MAPPING", "VENV", "FEEDBACK", "MAKEFLAGS", "MFLAGS", "MAKELEVEL", "VIRTUAL_ENV"}
 NETWORK_TROUBLE = (
