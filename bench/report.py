@@ -6,7 +6,6 @@ from pathlib import Path
 from typing import NamedTuple
 
 from .bag_overhead import BAG_TARGET, BagOverhead
-from .child_pool_gain import PoolGain
 from .class_fixture import VARIANTS
 from .class_throughput import ClassComparison, ClassThroughput
 from .grader_overhead import GraderOverhead
@@ -37,7 +36,6 @@ class BenchResults(NamedTuple):
     overhead: GraderOverhead | None  # None: the official stages are absent
     class_throughput: ClassComparison
     startup: SandboxStartup
-    pool: PoolGain
 
 
 def shown_path(path: Path) -> str:
@@ -179,7 +177,6 @@ def table_rows(results: BenchResults) -> list[Row]:
         ]
     rows += class_rows(results.class_throughput, quick)
     rows += startup_rows(results.startup, quick)
-    rows += pool_rows(results.pool, quick)
     return rows
 
 
@@ -280,36 +277,6 @@ def startup_rows(startup: SandboxStartup, quick: bool) -> list[Row]:
             "",
             "≤ 50 ms",
             _met(extra <= 0.050, quick),
-        ),
-    ]
-
-
-def pool_rows(pool: PoolGain, quick: bool) -> list[Row]:
-    """A small class with children started ahead of their runs and without: whether ``grader.child_pool`` pays."""
-    where = mode_label(pool.mode)
-    same = "same grades" if pool.same_grades else "**grades differ**"
-    return [
-        (
-            f"a class of {pool.students} x all cases, `--jobs {pool.jobs}`, {where}: children started ahead "
-            f"(the default), one round",
-            _seconds(pool.ahead_s),
-            str(pool.rounds),
-            "",
-            "",
-        ),
-        (
-            f"… each run starting its own child (`--start-ahead 0`), {same}",
-            _seconds(pool.on_demand_s),
-            str(pool.rounds),
-            "",
-            "",
-        ),
-        (
-            "time the head start saves a class",
-            f"{100 * pool.gain:.1f} %",
-            "",
-            "> 0 % (else drop grader/child_pool.py)",
-            _met(pool.gain > 0 and pool.same_grades, quick),
         ),
     ]
 
@@ -439,8 +406,7 @@ def _startup_notes(startup: SandboxStartup) -> list[str]:
         "  submission is `bench/trivial_submission.py`, which writes no cell, on the first",
         f"  {startup.scans} scans of the public case `{shown_path(startup.case)}` (a map of {startup.cells} cells),",
         "  so what is timed is the sandbox's fixed cost; frames are not scored. The modes alternate run by run",
-        "  after one untimed run of each. In a class, each run's child is started while the run before it goes",
-        "  on (`grader.child_pool`), which hides most of this; the class's throughput shows what is not hidden.",
+        "  after one untimed run of each. Every run of a class pays it; the class's throughput shows it in full.",
         "  Split by the run's own wall time, which counts from when the child is given its settings (so it holds",
         "  the child's imports not done by then, the scans, `done` and the teardown), the medians are:",
         f"  unsandboxed {_seconds(baseline.before_settings_s)} before the settings (the process started) and"

@@ -20,7 +20,6 @@ from typing import NamedTuple
 from mapping_assignment.atomic_write import write_text_atomically
 
 from .bag_overhead import BagOverheadError, measure_bag_overhead
-from .child_pool_gain import measure_pool_gain
 from .class_throughput import measure_class_comparison
 from .grader_overhead import measure_grader_overhead
 from .grader_process import GraderProcessError
@@ -49,8 +48,6 @@ class Settings(NamedTuple):
     class_jobs: int
     class_parts: int  # grader processes the class is graded in (see bench.class_throughput)
     class_compared_parts: int  # the first parts, graded unsandboxed too: the class the jail is compared on
-    pool_students: int  # the class graded with and without children started ahead
-    pool_rounds: int  # rounds of each
 
 
 FULL = Settings(
@@ -63,8 +60,6 @@ FULL = Settings(
     class_jobs=2,
     class_parts=4,
     class_compared_parts=2,
-    pool_students=8,
-    pool_rounds=2,
 )
 QUICK = Settings(
     reference_rounds=2,
@@ -76,8 +71,6 @@ QUICK = Settings(
     class_jobs=2,
     class_parts=4,
     class_compared_parts=2,
-    pool_students=2,
-    pool_rounds=1,
 )
 
 
@@ -126,11 +119,6 @@ def run_bench(quick: bool, scratch: Path) -> BenchResults:
         scratch,
         jail_problem,
     )
-    pool_mode = BASELINE if jail_problem else JAIL
-    _say(f"a class of {settings.pool_students}, children started ahead and not, {settings.pool_rounds} rounds each")
-    pool = measure_pool_gain(
-        inputs.testcases, settings.pool_students, settings.class_jobs, settings.pool_rounds, scratch, pool_mode
-    )
     return BenchResults(
         describe_machine(),
         tree,
@@ -145,7 +133,6 @@ def run_bench(quick: bool, scratch: Path) -> BenchResults:
         overhead,
         klass,
         startup,
-        pool,
     )
 
 

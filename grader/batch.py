@@ -1,8 +1,9 @@
 """Grade a class at once: every (submission, case) pair in parallel, resumable.
 
 Runs go to a pool of ``jobs`` threads, each of which waits on one sandboxed
-child, in submission order, so whole submissions finish early; the next
-``jobs`` children are started ahead (``grader.child_pool``). A broken
+child, in submission order, so whole submissions finish early. (Starting
+children ahead of their runs saved 0.5 % of a class's time on 2 cores with
+``--jobs 2``, as ``make bench`` measured it: each run starts its own.) A broken
 submission only ever produces its own verdicts. With ``out``, each
 submission's record is written atomically (``out/<student>.json``) as soon
 as its last case is graded; a rerun reuses a record whose ``key`` (a hash
@@ -25,7 +26,6 @@ from typing import TextIO
 from mapping_assignment.atomic_write import write_text_atomically
 
 from . import config
-from .child_pool import ChildPool
 from .grading import GradeSettings, grade_case
 from .report import file_name_for, read_record, record
 from .results import CaseResult, SubmissionResult
@@ -112,12 +112,8 @@ def grade_class(
     jobs: int,
     out: Path | None = None,
     progress: Progress | None = None,
-    ahead: int | None = None,
 ) -> list[SubmissionResult]:
-    """Grade every submission on every case; results in the order of ``submissions``.
-
-    ``ahead`` children are started ahead of their runs (default: ``jobs``; 0: each when its run begins).
-    """
+    """Grade every submission on every case; results in the order of ``submissions``."""
     keys = [rerun_key(submission, cases, settings) for submission in submissions]
     results: dict[int, SubmissionResult] = {}
     names = [case.name for case in cases]
@@ -132,13 +128,9 @@ def grade_class(
     progress.update(submissions=len(results))
     graded: dict[int, list[CaseResult | None]] = {index: [None] * len(cases) for index in todo}
     cancel = threading.Event()
-    runs = sum(len(cases) for index in todo if submissions[index].files is not None)
-    with (
-        ChildPool(runs, ahead=max(1, jobs) if ahead is None else ahead, mode=settings.sandbox_mode()) as children,
-        ThreadPoolExecutor(max_workers=max(1, jobs), thread_name_prefix="grade") as pool,
-    ):
+    with ThreadPoolExecutor(max_workers=max(1, jobs), thread_name_prefix="grade") as pool:
         futures: dict[Future[CaseResult], tuple[int, int]] = {
-            pool.submit(grade_case, submissions[index], cases[number], settings, cancel, children): (index, number)
+            pool.submit(grade_case, submissions[index], cases[number], settings, cancel): (index, number)
             for index in todo
             for number in range(len(cases))
         }

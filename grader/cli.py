@@ -49,13 +49,6 @@ def _jobs(text: str) -> int:
     return value
 
 
-def _count(text: str) -> int:
-    value = int(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be 0 or more, not {text}")
-    return value
-
-
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m grader", description="Grade mapping.py submissions.")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -79,12 +72,6 @@ def build_parser() -> argparse.ArgumentParser:
     )
     grade.add_argument(
         "--jobs", type=_jobs, default=available_cores(), help="parallel runs (default: the cores this process may use)"
-    )
-    grade.add_argument(
-        "--start-ahead",
-        type=_count,
-        metavar="N",
-        help="sandboxed children started ahead of their runs (default: --jobs; 0: each when its run begins)",
     )
     grade.add_argument("--cpu-limit", type=_positive, metavar="S", help="CPU seconds per case (default: by case size)")
     grade.add_argument(
@@ -201,7 +188,7 @@ def _grade(args: argparse.Namespace) -> int:
         return 2
     replays = args.feedback is not None
     settings = GradeSettings(limits, args.reveal_hidden, secrets, mode, args.unsandboxed, replays)
-    results = grade_class(submissions, cases, settings, args.jobs, args.out, ahead=args.start_ahead)
+    results = grade_class(submissions, cases, settings, args.jobs, args.out)
     _report(args, results)
     return 0
 

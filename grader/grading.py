@@ -19,7 +19,6 @@ from typing import NamedTuple
 from mapping_assignment.replay import MAX_RECORDED_CHANGES, ReplayInput
 
 from . import config
-from .child_pool import ChildPool
 from .feedback import check_details, first_difference_detail, printable, replay_input, score_summary
 from .jail import SandboxMode, choose_mode, requested_mode
 from .limits import Limits
@@ -157,14 +156,10 @@ def grade_case(
     case: GradingCase,
     settings: GradeSettings,
     cancel: threading.Event | None = None,
-    children: ChildPool | None = None,
 ) -> CaseResult:
-    """Run ``submission`` on ``case`` and judge it; a grader failure becomes a JE result.
-
-    The run takes its child from ``children`` when given (see ``grader.child_pool``).
-    """
+    """Run ``submission`` on ``case`` and judge it; a grader failure becomes a JE result."""
     try:
-        return _grade(submission, case, settings, cancel, children)
+        return _grade(submission, case, settings, cancel)
     except Exception as error:
         return judge_error(case, settings, error)
 
@@ -174,7 +169,6 @@ def _grade(
     case: GradingCase,
     settings: GradeSettings,
     cancel: threading.Event | None,
-    children: ChildPool | None,
 ) -> CaseResult:
     if submission.files is None:
         return _result(case, Verdict.RTE, submission.problem, settings)
@@ -197,7 +191,6 @@ def _grade(
         settings.limits,
         mode,
         cancel,
-        children.take() if children is not None else None,
     )
     title = f"{submission.name}: {submission.path.name} on {case.name}"
     if run.status is not RunStatus.DONE or run.done is None:

@@ -40,9 +40,9 @@ What is not guaranteed: the submission shares a process with the child's
 runner, so it can find the channel and write frames itself; but to pass it
 must still produce the reference's exact maps, i.e. solve the case.
 
-``start_child`` starts the child ahead of its run (``grader.child_pool``):
-it imports the kit and the preloaded modules, then waits for its settings.
-Until then it holds nothing of any run.
+``start_child`` starts the child: it imports the kit and the preloaded
+modules, then waits for its settings. Until then it holds nothing of any
+run.
 """
 
 from __future__ import annotations

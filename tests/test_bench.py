@@ -10,11 +10,10 @@ from pathlib import Path
 import pytest
 
 from bench import class_fixture, class_throughput, parse_speed, report, sandbox_modes, timing
-from bench.child_pool_gain import PoolGain, round_order
 from bench.class_fixture import CORRECT, SOLUTION, VARIANTS, FixtureError, Variant, class_plan, variant_text
 from bench.class_throughput import ClassComparison, ClassThroughput, VariantOutcome
 from bench.parse_speed import parse_course_style, same_values
-from bench.report import TABLE_HEADER, class_rows, pool_rows, startup_rows
+from bench.report import TABLE_HEADER, class_rows, startup_rows
 from bench.run import main
 from bench.sandbox_modes import BASELINE, JAIL, bubblewrap_problem
 from bench.sandbox_startup import ModeStartup, SandboxStartup
@@ -167,12 +166,3 @@ def test_bench_doctests_pass(module: object) -> None:
     # bench/ is outside pytest's --doctest-modules paths, so its examples run here.
     failures, tried = doctest.testmod(module, optionflags=doctest.ELLIPSIS)  # type: ignore[arg-type]
     assert tried and not failures
-
-
-def test_pool_rows_say_whether_the_head_start_pays() -> None:
-    assert round_order(3) == [True, False, False, True, True, False]
-    pays = PoolGain(SandboxMode.BUBBLEWRAP, 8, 2, 2, ahead_s=45.0, on_demand_s=50.0, same_grades=True)
-    assert pool_rows(pays, quick=False)[-1][1:] == ("10.0 %", "", "> 0 % (else drop grader/child_pool.py)", "yes")
-    costs = pays._replace(ahead_s=55.0)
-    assert pool_rows(costs, quick=False)[-1][1:] == ("-10.0 %", "", "> 0 % (else drop grader/child_pool.py)", "**no**")
-    assert "**grades differ**" in pool_rows(pays._replace(same_grades=False), quick=False)[1][0]

@@ -84,7 +84,7 @@ GRADER = [
         for name in (
             "cli config scoring child child_limits sandbox jail cgroup uid_sandbox sandbox_check "
             "sandbox_probes limits protocol monitor feedback report results suite submissions grading batch verdict "
-            "expected gradescope_results child_pool"
+            "expected gradescope_results"
         ).split()
     ),
 ]
