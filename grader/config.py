@@ -15,6 +15,26 @@ A grade needs at least ``points_per_case * number_of_cases`` points, for
 the first entry of ``GRADE_THRESHOLDS`` that is met: with the course's
 eight cases that is 88 for C and 80 for E, else ``FAIL_GRADE``.
 
+The noise level (an optional extension, ``grader.noise_score``) is scored
+apart and never changes these totals or grades. Per noisy case the final
+map of the submission's ``CountingMapping`` is compared with the truth, the
+C-level reference map of the case's noise-free twin:
+
+* a predicted occupied cell is right when a true occupied cell lies within
+  ``NOISE_NEAR_CELLS`` cells of it (in x and in y: the 3 x 3 block around it
+  for 1), and a true occupied cell is found when a predicted one lies as
+  near; precision, recall and F1 follow;
+* also reported: the share of true free cells mapped free, and how many
+  cells a mover passed through are left occupied.
+
+Points: ``NOISE_POINTS_PER_CASE`` at or above the counting reference's F1
+minus ``NOISE_FULL_POINTS_MARGIN``, none at or below the F1 of the exact
+(E/C) reference run on the noisy data, linear in between, and none when an
+update is not valid (as for C). A case is only fit for the level when its
+naive F1 is at least ``NOISE_MIN_F1_GAP`` below the counting reference's.
+The noisy cases are graded with ``--suite noise``, and with every suite
+when ``NOISE_IN_ALL_SUITES`` is True.
+
 >>> grade_for(88, 8), grade_for(80, 8), grade_for(79, 8), grade_for(11, 1)
 ('C', 'E', 'F', 'C')
 """
@@ -39,6 +59,12 @@ __all__ = [
     "JAIL_SHM_BYTES",
     "JAIL_TMP_BYTES",
     "NOFILE_LIMIT",
+    "NOISE_FULL_POINTS_MARGIN",
+    "NOISE_IN_ALL_SUITES",
+    "NOISE_MIN_F1_GAP",
+    "NOISE_NEAR_CELLS",
+    "NOISE_POINTS_PER_CASE",
+    "NOISE_SUITES",
     "NPROC_LIMIT",
     "OUTPUT_KEPT_BYTES",
     "OUTPUT_KILL_BYTES",
@@ -69,11 +95,24 @@ POINTS_PER_CASE = E_POINTS + C_POINTS
 GRADE_THRESHOLDS: tuple[tuple[str, int], ...] = (("C", POINTS_PER_CASE), ("E", E_POINTS))
 FAIL_GRADE = "F"
 
+# --- the noise level (an extension, outside the totals and grades above) ---
+
+NOISE_POINTS_PER_CASE = 10
+NOISE_NEAR_CELLS = 1
+NOISE_FULL_POINTS_MARGIN = 0.02
+NOISE_MIN_F1_GAP = 0.15
+# The suite directories of the noisy cases, public first.
+NOISE_SUITES: tuple[str, ...] = ("noise_public", "noise_hidden")
+# True: every suite (public, hidden, all) takes its noisy cases along, the
+# Gradescope autograder ships and grades them, and the student kit's make
+# test runs them. False: only --suite noise grades them.
+NOISE_IN_ALL_SUITES = False
+
 # --- feedback ---------------------------------------------------------------
 
 # Cases in a suite directory of this name are hidden: students see their
 # verdict and points only, unless the grader is run with --reveal-hidden.
-HIDDEN_SUITES: tuple[str, ...] = ("hidden",)
+HIDDEN_SUITES: tuple[str, ...] = ("hidden", "noise_hidden")
 REVEAL_HIDDEN_DETAILS = False
 FIRST_CELLS_SHOWN = 5  # coordinates listed when cells differ
 

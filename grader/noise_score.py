@@ -1,4 +1,4 @@
-"""How close a map of a noisy run is to the truth, and the points that earns (the rules: ``noise_config``).
+"""How close a map of a noisy run is to the truth, and the points that earns (the rules: ``grader.config``).
 
 Maps are int8 ``[y, x]`` arrays of the course's cell values. Only cells
 that are occupied or free count; unknown and C-space cells are neither.
@@ -7,6 +7,7 @@ occupied cell, no true free cell) it is 1: a map that claims nothing has
 made no false claim, so an empty map has precision 1, recall 0 and F1 0,
 and an empty map of an empty truth has F1 1.
 
+>>> from mapping_assignment.cells import UNKNOWN
 >>> truth = np.full((3, 5), UNKNOWN, np.int8); truth[1, 1] = OCCUPIED
 >>> guess = truth.copy(); guess[1, 1] = UNKNOWN; guess[1, 2] = OCCUPIED; guess[1, 4] = OCCUPIED
 >>> score = score_noisy_map(guess, truth, np.zeros((3, 5), bool))
@@ -20,20 +21,17 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import noise_config
+from mapping_assignment.cells import FREE, OCCUPIED
+
+from . import config
 
 __all__ = [
-    "FREE",
-    "OCCUPIED",
-    "UNKNOWN",
     "NoiseBandError",
     "NoiseScore",
     "near_cells",
     "noise_points",
     "score_noisy_map",
 ]
-
-UNKNOWN, FREE, OCCUPIED = -1, 0, -2
 
 
 class NoiseBandError(ValueError):
@@ -51,7 +49,7 @@ class NoiseScore(NamedTuple):
     true_occupied: int
 
 
-def near_cells(cells: np.ndarray, reach: int = noise_config.NEAR_CELLS) -> np.ndarray:
+def near_cells(cells: np.ndarray, reach: int = config.NOISE_NEAR_CELLS) -> np.ndarray:
     """The cells (bool ``[y, x]``) within ``reach`` cells in x and in y of a True cell of ``cells``.
 
     >>> near_cells(np.array([[0, 0, 0, 0], [0, 0, 0, 1]], bool)).astype(int).tolist()
@@ -112,12 +110,12 @@ def noise_points(f1: float, naive_f1: float, counting_f1: float) -> float:
     >>> noise_points(0.90, 0.60, 0.92), noise_points(0.60, 0.60, 0.92), noise_points(0.75, 0.60, 0.92)
     (10.0, 0.0, 5.0)
     """
-    most = noise_config.NOISE_POINTS_PER_CASE
-    full_at = counting_f1 - noise_config.FULL_POINTS_MARGIN
+    most = config.NOISE_POINTS_PER_CASE
+    full_at = counting_f1 - config.NOISE_FULL_POINTS_MARGIN
     if full_at <= naive_f1:
         raise NoiseBandError(
             f"naive F1 {naive_f1:.4f} is not below the full-points F1 {full_at:.4f} "
-            f"(counting F1 {counting_f1:.4f} - {noise_config.FULL_POINTS_MARGIN}): the case cannot grade noise"
+            f"(counting F1 {counting_f1:.4f} - {config.NOISE_FULL_POINTS_MARGIN}): the case cannot grade noise"
         )
     if f1 >= full_at:
         return float(most)

@@ -13,7 +13,7 @@ In a noisy case's ``expected/`` directory (written by
   of the exact reference run on the noisy log (``naive``), of the counting
   reference and of its one-hit variant, each an object of the score's
   fields. The points band of the case is ``naive.f1`` to ``counting.f1``
-  less ``FULL_POINTS_MARGIN``.
+  less ``config.NOISE_FULL_POINTS_MARGIN``.
 
 The course's ``e_map.png``, ``c_map.png``, ``c_inflated_map.png`` and
 ``touched_bounds.json`` beside them are the exact reference on the noisy
@@ -30,10 +30,11 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from mapping_assignment.atomic_write import write_text_atomically
+from mapping_assignment.cells import OCCUPIED, UNKNOWN
 from mapping_assignment.render import read_map_png, write_map_png
 
 from .expected import ExpectedError
-from .noise_score import OCCUPIED, UNKNOWN, NoiseScore
+from .noise_score import NoiseScore
 
 __all__ = [
     "DYNAMIC_NAME",

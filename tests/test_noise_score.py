@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_array_equal
 
-from grader import noise_config
+from grader import config
 from grader.noise_score import NoiseBandError, near_cells, noise_points, score_noisy_map
 
 UNKNOWN, FREE, OCCUPIED, C_SPACE = -1, 0, -2, -128
@@ -131,8 +131,8 @@ def test_score_maps_of_different_shapes_are_refused():
 
 
 def test_points_full_at_the_counting_reference_less_the_margin_and_above():
-    full_at = 0.9 - noise_config.FULL_POINTS_MARGIN
-    assert noise_points(full_at, 0.6, 0.9) == noise_config.NOISE_POINTS_PER_CASE == 10
+    full_at = 0.9 - config.NOISE_FULL_POINTS_MARGIN
+    assert noise_points(full_at, 0.6, 0.9) == config.NOISE_POINTS_PER_CASE == 10
     assert noise_points(0.95, 0.6, 0.9) == 10
     assert noise_points(full_at - 1e-9, 0.6, 0.9) < 10
 
@@ -144,7 +144,7 @@ def test_points_zero_at_and_below_the_naive_f1():
 
 
 def test_points_are_linear_in_between():
-    full_at = 0.9 - noise_config.FULL_POINTS_MARGIN
+    full_at = 0.9 - config.NOISE_FULL_POINTS_MARGIN
     for share in (0.25, 0.5, 0.75):
         assert noise_points(0.6 + share * (full_at - 0.6), 0.6, 0.9) == pytest.approx(10 * share)
 

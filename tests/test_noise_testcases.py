@@ -7,7 +7,7 @@ import pytest
 from numpy.testing import assert_array_equal
 
 from conftest import REPO
-from grader import noise_config
+from grader import config
 from grader.expected import read_expected
 from grader.noise_score import noise_points, score_noisy_map
 from grader.noise_truth import read_noise_truth
@@ -81,11 +81,11 @@ def test_noise_stored_scores_are_those_of_the_committed_maps(cases, truths):
 def test_noise_gap_between_naive_and_counting_is_real_on_every_case(truths):
     for spec, truth in zip(NOISE_CASES, truths, strict=True):
         naive, counting, one_hit = (score.f1 for score in truth.bands)
-        assert counting - naive >= noise_config.MIN_F1_GAP, spec.name
-        assert noise_points(counting, naive, counting) == noise_config.NOISE_POINTS_PER_CASE
+        assert counting - naive >= config.NOISE_MIN_F1_GAP, spec.name
+        assert noise_points(counting, naive, counting) == config.NOISE_POINTS_PER_CASE
         assert noise_points(naive, naive, counting) == 0.0
         # A threshold of one hit is not enough for full points.
-        assert noise_points(one_hit, naive, counting) < noise_config.NOISE_POINTS_PER_CASE, spec.name
+        assert noise_points(one_hit, naive, counting) < config.NOISE_POINTS_PER_CASE, spec.name
 
 
 def test_noise_counting_clears_what_movers_leave_behind(truths):
