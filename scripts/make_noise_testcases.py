@@ -112,7 +112,7 @@ NOISE_CASES: tuple[NoiseCaseSpec, ...] = (
     NoiseCaseSpec(
         "visitor_behind_glass",
         "noise_hidden",
-        "The glass office with a visitor pacing a room seen through glass; 3 cm range noise, more dropouts.",
+        "The glass office turned a quarter turn, a visitor pacing a room seen through glass; 3 cm noise, dropouts.",
         "glass_office_visitor",
         seed=32,
         scan=ScanConfig(noise=0.03, angle_noise=0.02, dropout=0.03, nan_rate=0.01),

@@ -108,3 +108,14 @@ def test_noise_truth_is_the_reference_map_of_the_twin(tmp_path):
     assert [r.position for r in run.twin] == [r.position for r in load_case(tmp_path).records]
     twin = parse_log_text(twin_log(spec))
     assert [r.ranges.tolist() for r in twin] == [r.ranges.tolist() for r in run.twin]
+
+
+def test_no_public_truth_earns_a_point_on_a_hidden_case(truths):
+    """A hidden case in a public case's world (and its poses) would hand its truth to anyone with the kit."""
+    public = [t for t, spec in zip(truths, NOISE_CASES, strict=True) if spec.suite == "noise_public"]
+    hidden = [t for t, spec in zip(truths, NOISE_CASES, strict=True) if spec.suite == "noise_hidden"]
+    for secret in hidden:
+        bands = secret.bands
+        for known in public:
+            f1 = score_noisy_map(known.truth, secret.truth, secret.dynamic).f1
+            assert noise_points(f1, bands.naive.f1, bands.counting.f1) == 0
