@@ -27,8 +27,9 @@ from mapping_assignment.atomic_write import write_text_atomically
 from . import config
 from .child_pool import ChildPool
 from .grading import GradeSettings, grade_case
+from .noise_grading import takes_child
 from .report import file_name_for, read_record, record
-from .results import CaseResult, SubmissionResult
+from .results import AnyCaseResult, SubmissionResult
 from .sandbox import PACKAGE_ROOT
 from .submissions import Submission
 from .suite import GradingCase
@@ -94,9 +95,9 @@ class Progress:
             self.stream.flush()
 
 
-def _finish(submission: Submission, key: str, cases: Sequence[CaseResult]) -> SubmissionResult:
+def _finish(submission: Submission, key: str, cases: Sequence[AnyCaseResult]) -> SubmissionResult:
     isolation = next((case.isolation for case in cases if case.isolation), {})
-    return SubmissionResult(submission.name, str(submission.path), key, tuple(cases), dict(isolation or {}))
+    return SubmissionResult.of_cases(submission.name, str(submission.path), key, cases, dict(isolation or {}))
 
 
 def _store(out: Path | None, result: SubmissionResult) -> None:
@@ -120,24 +121,26 @@ def grade_class(
     """
     keys = [rerun_key(submission, cases, settings) for submission in submissions]
     results: dict[int, SubmissionResult] = {}
-    names = [case.name for case in cases]
+    # A record holds the E/C cases, then the noisy ones, each in the order graded.
+    names = [case.name for case in sorted(cases, key=lambda case: case.noise is not None)]
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         for index, submission in enumerate(submissions):
             earlier = read_record(out / f"{file_name_for(submission.name)}.json")
-            if earlier is not None and earlier.key == keys[index] and [c.name for c in earlier.cases] == names:
+            recorded = [case.name for case in (*earlier.cases, *earlier.noise)] if earlier is not None else None
+            if earlier is not None and earlier.key == keys[index] and recorded == names:
                 results[index] = earlier
     todo = [index for index in range(len(submissions)) if index not in results]
     progress = progress if progress is not None else Progress(len(todo) * len(cases), len(submissions))
     progress.update(submissions=len(results))
-    graded: dict[int, list[CaseResult | None]] = {index: [None] * len(cases) for index in todo}
+    graded: dict[int, list[AnyCaseResult | None]] = {index: [None] * len(cases) for index in todo}
     cancel = threading.Event()
-    runs = sum(len(cases) for index in todo if submissions[index].files is not None)
+    runs = sum(takes_child(submissions[index], case) for index in todo for case in cases)
     with (
         ChildPool(runs, ahead=max(1, jobs) if ahead is None else ahead, mode=settings.sandbox_mode()) as children,
         ThreadPoolExecutor(max_workers=max(1, jobs), thread_name_prefix="grade") as pool,
     ):
-        futures: dict[Future[CaseResult], tuple[int, int]] = {
+        futures: dict[Future[AnyCaseResult], tuple[int, int]] = {
             pool.submit(grade_case, submissions[index], cases[number], settings, cancel, children): (index, number)
             for index in todo
             for number in range(len(cases))

@@ -12,9 +12,13 @@ channel, imports the submission and runs the case with the kit's runner.
 
 After every scan it sends what the scan changed and the update it returned
 (``mapping_assignment.scan_report``, the same facts the Kattis judge
-reports); at the end, the inflated map. It never scores anything and never
-sees an expected output: a submission that takes over the process can only
-report a map it could have built itself.
+reports); at the end, the inflated map. The settings name the class to run
+(``mapping_class``): ``Mapping``, or for a case of the noise level
+``CountingMapping``, which is not asked to inflate its map (``inflate``);
+a submission without it ends with a ``missing`` fail.
+It never scores anything and never sees an expected output (nor a noisy
+case's truth): a submission that takes over the process can only report a
+map it could have built itself.
 """
 
 from __future__ import annotations
@@ -34,7 +38,13 @@ from mapping_assignment.course_log import parse_log_text
 from mapping_assignment.run_facts import encode_done, encode_fail, encode_hello, encode_phase
 from mapping_assignment.runner import new_grid_map, run_case
 from mapping_assignment.scan_report import ScanReporter, WrongMapError, read_inflated
-from mapping_assignment.submission import SubmissionError, load_submission, make_mapping, student_traceback
+from mapping_assignment.submission import (
+    MissingClassError,
+    SubmissionError,
+    load_submission,
+    make_mapping,
+    student_traceback,
+)
 
 from .child_limits import IsolationError, drop_privileges, move_fd_out_of_the_way, set_limits
 from .config import PRELOADED_MODULES
@@ -108,20 +118,26 @@ def _run(settings: dict[str, Any], channel: int) -> int:
     sys.path.insert(0, str(workdir))
     try:
         module = load_submission(path)
-        reporter.phase = "creating Mapping(...)"
+        class_name = settings["mapping_class"]
+        reporter.phase = f"creating {class_name}(...)"
         send(channel, encode_phase(reporter.phase))
-        mapping = make_mapping(module, case.params.radius)
+        mapping = make_mapping(module, case.params.radius, class_name=class_name)
         reporter.phase = "update_map on scan 0"
         send(channel, encode_phase(reporter.phase))
-        result = run_case(mapping, case, path, on_scan=reporter)
+        result = run_case(mapping, case, path, on_scan=reporter, inflate=settings["inflate"])
         reporter.phase = "reading the maps"
-        inflated, error = read_inflated(result.inflated, reporter.case_shape)
+        if settings["inflate"]:
+            inflated, error = read_inflated(result.inflated, reporter.case_shape)
+        else:
+            inflated, error = None, "inflate_map was not run: this level scores the map alone"
         frame = encode_done(
             settings["nonce"], result.scans, result.update_seconds, result.inflate_seconds, inflated, error
         )
     except MemoryError:
         send(channel, memory_frame)
         return 0
+    except MissingClassError as error:
+        frame = encode_fail("missing", error.phase, error.details)
     except SubmissionError as error:
         kind = "memory" if isinstance(error.__context__, MemoryError) else "error"
         frame = encode_fail(kind, error.phase, error.details)

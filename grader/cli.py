@@ -25,6 +25,7 @@ from .feedback import format_submission, format_summary_line, write_pictures, wr
 from .gradescope_results import failure_results, submission_results
 from .grading import GradeSettings
 from .jail import MODE_NAMES, MODE_VARIABLE, ModeChoice, SandboxMode, choose_mode, requested_mode
+from .noise_feedback import noise_legend, write_noise_pictures
 from .report import write_gradebook, write_json
 from .results import SubmissionResult
 from .sandbox import PACKAGE_ROOT, Limits, SandboxError, refuse_readable_secrets
@@ -66,7 +67,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     grade.add_argument("submissions", nargs="+", type=Path, metavar="SUBMISSION")
     grade.add_argument("--cases", nargs="+", type=Path, metavar="PATH", help="case directories, suites or .txt logs")
-    grade.add_argument("--suite", choices=SUITES, default="all", help="the cases of testcases/ (default: all)")
+    grade.add_argument(
+        "--suite",
+        choices=SUITES,
+        default="all",
+        help="the cases of testcases/ (default: all); noise: the noise level's noise_public and noise_hidden"
+        + (", which every suite takes along in this course" if config.NOISE_IN_ALL_SUITES else ""),
+    )
     grade.add_argument("--testcases", type=Path, help="the testcases/ directory (default: ./testcases)")
     grade.add_argument("--json", type=Path, metavar="FILE", help="write the JSON record(s)")
     grade.add_argument("--out", type=Path, metavar="DIR", help="one JSON record per submission; reruns skip unchanged")
@@ -75,7 +82,10 @@ def build_parser() -> argparse.ArgumentParser:
         "--gradescope", type=Path, metavar="FILE", help="write Gradescope's results.json (one submission)"
     )
     grade.add_argument(
-        "--feedback", type=Path, metavar="DIR", help="pictures and replay.html of the failing public cases"
+        "--feedback",
+        type=Path,
+        metavar="DIR",
+        help="pictures and replay.html of the failing public cases; every public noisy case's map against its truth",
     )
     grade.add_argument(
         "--jobs", type=_jobs, default=available_cores(), help="parallel runs (default: the cores this process may use)"
@@ -133,7 +143,8 @@ def _write_gradescope(path: Path | None, document: dict[str, object]) -> None:
 def _warn_if_exposed(results: list[SubmissionResult]) -> None:
     """Say so when hidden cases were graded, or refused, without a sandbox."""
     for result in results:
-        if result.sandbox.get("mode") == SandboxMode.UNSANDBOXED.value and any(case.hidden for case in result.cases):
+        hidden = any(case.hidden for case in (*result.cases, *result.noise))
+        if result.sandbox.get("mode") == SandboxMode.UNSANDBOXED.value and hidden:
             print(
                 "warning: no sandbox could run here: hidden cases were refused, or (with --unsandboxed) graded "
                 "with the grader's own user; install bubblewrap (apt install bubblewrap)",
@@ -155,7 +166,8 @@ def _report(args: argparse.Namespace, results: list[SubmissionResult]) -> None:
         write_gradebook(args.gradebook, results)
     if args.gradescope is not None:
         _write_gradescope(
-            args.gradescope, submission_results(results[0], sum(case.wall_s for case in results[0].cases))
+            args.gradescope,
+            submission_results(results[0], sum(case.wall_s for case in (*results[0].cases, *results[0].noise))),
         )
     if args.feedback is not None:
         for result in results:
@@ -166,6 +178,17 @@ def _report(args: argparse.Namespace, results: list[SubmissionResult]) -> None:
                     f"{result.submission}: {len(pictures)} pictures and {len(replays)} replays "
                     f"in {args.feedback / result.submission}/ (open <case>/replay.html in a browser)"
                 )
+            _report_noise_pictures(result, args.feedback)
+
+
+def _report_noise_pictures(result: SubmissionResult, directory: Path) -> None:
+    drawn = write_noise_pictures(result, directory)
+    for case, paths in drawn:
+        score = case.score
+        scores = f"precision {score.precision:.3f}, recall {score.recall:.3f}, F1 {score.f1:.3f}" if score else ""
+        print(f"{result.submission}: {case.name} (noise): {scores}; {paths[-1]}")
+    if drawn:
+        print(f"  ({noise_legend()})")
 
 
 def choose_sandbox(requested: str | None) -> ModeChoice:

@@ -31,7 +31,8 @@ from mapping_assignment.replay import REPLAY_NAME, Rectangle, ReplayInput, write
 from mapping_assignment.scan_changes import ReferenceChanges, ScanChanges
 from mapping_assignment.scan_geometry import beam_at_cell, scan_geometry
 
-from .results import CaseResult, CheckName, Detail, SubmissionResult
+from .noise_feedback import noise_summary_text, noise_table_lines
+from .results import CaseResult, CheckName, Detail, NoiseCaseResult, SubmissionResult
 from .scoring import MapDifference, MapScore, UpdateProblem, UpdateSummary
 from .verdict import Verdict
 
@@ -47,6 +48,7 @@ __all__ = [
     "sandbox_text",
     "score_details",
     "score_summary",
+    "updates_text",
     "write_pictures",
     "write_replays",
 ]
@@ -107,7 +109,8 @@ def _problem_text(problem: UpdateProblem, lines: Sequence[int]) -> str:
     return text
 
 
-def _updates_text(summary: UpdateSummary, lines: Sequence[int]) -> str:
+def updates_text(summary: UpdateSummary, lines: Sequence[int]) -> str:
+    """The line saying how many updates are invalid, and why the first is."""
     if summary.first is None:
         return f"updates: {summary.scans} of {len(lines)} scans reported"
     return (
@@ -158,7 +161,7 @@ def check_details(score: MapScore, lines: Sequence[int], first_difference: Detai
     if score.cells is not None:
         details.append(Detail(CheckName.MAP, _difference_text("map", score.cells, "the C-level map")))
     if not score.checks.updates:
-        details.append(Detail(CheckName.UPDATES, _updates_text(score.updates, lines)))
+        details.append(Detail(CheckName.UPDATES, updates_text(score.updates, lines)))
     if score.inflated_error:
         details.append(Detail(CheckName.INFLATED, f"inflated map: {score.inflated_error}"))
     elif score.inflated is not None:
@@ -194,24 +197,38 @@ def _case_row(case: CaseResult) -> str:
     )
 
 
+def _case_notes(case: CaseResult | NoiseCaseResult) -> list[str]:
+    """What a case that did not get every point says: its verdict, message, details and output."""
+    lines = [f"{case.name}: {case.verdict.value} ({case.verdict.meaning})"]
+    lines.extend(f"  {text}" for text in case.message.splitlines() if text.strip())
+    details = case.detail_lines() if isinstance(case, CaseResult) else case.details
+    lines.extend(f"  {text}" for text in details)
+    if case.output.strip():
+        lines.append("  output:")
+        lines.extend(f"    | {text}" for text in case.output.splitlines()[:40])
+    return lines
+
+
 def format_submission(result: SubmissionResult, verbose_sandbox: bool = True) -> str:
-    """The terminal table of a submission, its total and grade, then what failed."""
+    """The terminal table of a submission, its total and grade, the noise level's own rows, then what failed.
+
+    A public noisy case shows its scores even at full points: its F1 is worth reading either way.
+    """
     width = max([20, *(len(case.name) for case in result.cases)])
     lines = [f"{result.submission}: {result.path}" + (" (unchanged since the last run)" if result.reused else "")]
-    lines.append(f"  {'case':<{width}} verdict   E   C  points       time")
+    if result.cases:
+        lines.append(f"  {'case':<{width}} verdict   E   C  points       time")
+        for case in result.cases:
+            lines.append(_case_row(case._replace(name=f"{case.name:<{width}}")))
+        total = f"{result.total}/{result.max}"
+        lines.append(f"  {'total':<{width}} {'':<7} {'':>3} {'':>3} {total:>7}   grade {result.grade}")
+    lines.extend(noise_table_lines(result, width))
     for case in result.cases:
-        lines.append(_case_row(case._replace(name=f"{case.name:<{width}}")))
-    total = f"{result.total}/{result.max}"
-    lines.append(f"  {'total':<{width}} {'':<7} {'':>3} {'':>3} {total:>7}   grade {result.grade}")
-    for case in result.cases:
-        if case.verdict is Verdict.AC:
-            continue
-        lines.append(f"{case.name}: {case.verdict.value} ({case.verdict.meaning})")
-        lines.extend(f"  {text}" for text in case.message.splitlines() if text.strip())
-        lines.extend(f"  {text}" for text in case.detail_lines())
-        if case.output.strip():
-            lines.append("  output:")
-            lines.extend(f"    | {text}" for text in case.output.splitlines()[:40])
+        if case.verdict is not Verdict.AC:
+            lines.extend(_case_notes(case))
+    for noisy in result.noise:
+        if noisy.verdict is not Verdict.AC or noisy.details:
+            lines.extend(_case_notes(noisy))
     if verbose_sandbox:
         lines.append(sandbox_text(result.sandbox))
     return "\n".join(lines)
@@ -221,7 +238,10 @@ def format_summary_line(result: SubmissionResult) -> str:
     """One line per student, for a class."""
     verdicts = " ".join(case.verdict.value for case in result.cases)
     note = " (unchanged)" if result.reused else ""
-    return f"{result.submission:<24} {result.total:>4}/{result.max:<4} grade {result.grade}  {verdicts}{note}"
+    return (
+        f"{result.submission:<24} {result.total:>4}/{result.max:<4} grade {result.grade}  {verdicts}"
+        f"{noise_summary_text(result)}{note}"
+    )
 
 
 def difference_picture(expected: np.ndarray, got: np.ndarray) -> np.ndarray:

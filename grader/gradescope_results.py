@@ -16,6 +16,12 @@ students see them once the staff publish the grades, and even then only the
 verdict and points, since the grader already removed the details. The
 autograder's own output (``stdout``) is for the staff only.
 
+A case of the noise level gives one test, ``<case> (noise)`` out of
+``config.NOISE_POINTS_PER_CASE``, numbered after the E/C cases. Its
+points are shown but not added to ``score``, which stays the E/C total the
+grade is made of (Gradescope takes a given ``score`` over the sum of the
+tests); ``extra_data`` holds the level's own total.
+
 When a submission cannot be graded (no ``mapping.py``, a syntax error) or
 the grader itself breaks, ``failure_results`` gives score 0 and one visible
 test that says why.
@@ -26,7 +32,8 @@ from __future__ import annotations
 from typing import Any, Literal, NamedTuple
 
 from . import config
-from .results import CaseResult, CheckName, SubmissionResult
+from .noise_feedback import points_text
+from .results import CaseResult, CheckName, NoiseCaseResult, SubmissionResult
 from .verdict import Verdict
 
 __all__ = [
@@ -36,6 +43,7 @@ __all__ = [
     "Visibility",
     "case_tests",
     "failure_results",
+    "noise_test",
     "submission_results",
 ]
 
@@ -59,7 +67,7 @@ class GradescopeTest(NamedTuple):
 
     name: str
     number: str
-    score: int
+    score: float
     max_score: int
     visibility: Visibility
     output: str
@@ -70,7 +78,7 @@ class GradescopeTest(NamedTuple):
         return entry
 
 
-def _run_line(case: CaseResult) -> str:
+def _run_line(case: CaseResult | NoiseCaseResult) -> str:
     return f"{case.verdict.value} ({case.verdict.meaning})"
 
 
@@ -122,12 +130,38 @@ def case_tests(case: CaseResult, number: int) -> tuple[GradescopeTest, Gradescop
     )
 
 
+def _noise_output(case: NoiseCaseResult) -> str:
+    parts = [f"Noise level (an extension, not part of the total): {points_text(case.points)}/{case.max_points}."]
+    parts += [f"Run: {_run_line(case)}", case.message, *case.details]
+    if case.output.strip():
+        parts.append("Output of your program:\n" + case.output)
+    return "\n".join(part for part in parts if part).rstrip()
+
+
+def noise_test(case: NoiseCaseResult, number: int) -> GradescopeTest:
+    """The test of the noisy ``case``, the ``number``-th test of the noise level's group.
+
+    >>> case = NoiseCaseResult("hall", False, Verdict.WA, 6.5, 10, True, None, True, 1.0, 1.0, "F1 0.8: 6.5/10")
+    >>> test = noise_test(case, 9)
+    >>> test.name, test.number, test.score, test.max_score, test.to_json()["status"]
+    ('hall (noise)', '9.1', 6.5, 10, 'failed')
+    """
+    visibility: Visibility = "after_published" if case.hidden else "visible"
+    return GradescopeTest(
+        f"{case.name} (noise)", f"{number}.1", case.points, case.max_points, visibility, _noise_output(case)
+    )
+
+
 def _summary(result: SubmissionResult) -> str:
     lines = [f"Total {result.total}/{result.max} points: grade {result.grade}."]
+    if result.noise:
+        lines.append(
+            f"Noise level (an extension, not part of the total): {points_text(result.noise_total)}/{result.noise_max}."
+        )
     hidden = sum(case.hidden for case in result.cases)
     if hidden:
         lines.append(f"{hidden} of the {len(result.cases)} cases are hidden: they are shown when grades are published.")
-    if any(case.verdict is Verdict.JE for case in result.cases):
+    if any(case.verdict is Verdict.JE for case in (*result.cases, *result.noise)):
         lines.append("The grader failed on some case (JE); the course staff will look into it and regrade.")
     if result.sandbox.get("mode"):
         lines.append(f"Sandbox: {result.sandbox['mode']}.")
@@ -135,8 +169,13 @@ def _summary(result: SubmissionResult) -> str:
 
 
 def submission_results(result: SubmissionResult, execution_time_s: float) -> dict[str, Any]:
-    """results.json for a graded submission: the total and two tests per case, in the cases' order."""
+    """results.json for a graded submission: the total, two tests per case, then one per noisy case."""
     tests = [test.to_json() for number, case in enumerate(result.cases, start=1) for test in case_tests(case, number)]
+    first = len(result.cases) + 1
+    tests += [noise_test(case, number).to_json() for number, case in enumerate(result.noise, start=first)]
+    extra: dict[str, Any] = {"sandbox": result.sandbox}
+    if result.noise:
+        extra["noise"] = {"total": result.noise_total, "max": result.noise_max}
     return {
         "score": result.total,
         "execution_time": round(execution_time_s),
@@ -144,7 +183,7 @@ def submission_results(result: SubmissionResult, execution_time_s: float) -> dic
         "visibility": "visible",
         "stdout_visibility": "hidden",
         "tests": tests,
-        "extra_data": {"sandbox": result.sandbox},
+        "extra_data": extra,
     }
 
 

@@ -14,50 +14,32 @@ from __future__ import annotations
 
 import threading
 import traceback
-from typing import NamedTuple
 
 from mapping_assignment.replay import MAX_RECORDED_CHANGES, ReplayInput
 
 from . import config
 from .child_pool import ChildPool
 from .feedback import check_details, first_difference_detail, printable, replay_input, score_summary
-from .jail import SandboxMode, choose_mode, requested_mode
-from .limits import Limits
 from .monitor import RunStatus, SandboxRun
-from .results import CaseMaps, CaseResult, Detail
-from .sandbox import PACKAGE_ROOT, run_in_sandbox
+from .noise_grading import grade_noise_case, noise_case_result
+from .results import AnyCaseResult, CaseMaps, CaseResult, Detail
+from .run_judging import REFUSED_HIDDEN, GradeSettings, clean_paths, failure_verdict, refuses_hidden
+from .sandbox import run_in_sandbox
 from .scoring import Checks, MapScore, ScanChecker, score_maps
 from .submissions import Submission
 from .suite import GradingCase
 from .verdict import Verdict
 
-__all__ = ["REFUSED_HIDDEN", "GradeSettings", "case_result", "grade_case", "judge_error"]
+__all__ = [
+    "REFUSED_HIDDEN",
+    "GradeSettings",
+    "case_result",
+    "grade_case",
+    "judge_error",
+    "unscored_result",
+]
 
-REFUSED_HIDDEN = (
-    "refused: hidden cases are not graded without a sandbox (bubblewrap cannot run here and the grader "
-    "is not root); install bubblewrap (apt install bubblewrap), or pass --unsandboxed to grade them anyway"
-)
 _NOT_RUN = Checks(None, None, None)
-_MEMORY_FRACTION = 0.9  # a crash at this share of the address space limit counts as out of memory
-
-
-class GradeSettings(NamedTuple):
-    limits: Limits = Limits()
-    reveal_hidden: bool = config.REVEAL_HIDDEN_DETAILS
-    secret_paths: tuple[str, ...] = ()  # what a dedicated-uid run must be unable to read (checked before grading)
-    sandbox: SandboxMode | None = None  # None: the strongest mode that works here (``sandbox_mode``)
-    unsandboxed_hidden: bool = False  # grade hidden cases even without a sandbox (--unsandboxed)
-    replays: bool = False  # keep each failed public case's run for its replay page (--feedback)
-
-    def sandbox_mode(self) -> SandboxMode:
-        """The mode runs use: ``sandbox``, else $GRADER_SANDBOX, else the strongest that works here."""
-        if self.sandbox is not None:
-            return self.sandbox
-        return choose_mode(requested_mode(), PACKAGE_ROOT).mode
-
-    def describe(self) -> str:
-        """The settings that change a result, for the rerun key."""
-        return repr((tuple(self.limits), self.reveal_hidden, self.sandbox_mode().value, self.unsandboxed_hidden))
 
 
 def case_result(
@@ -120,36 +102,20 @@ def _result(
     return result
 
 
-def judge_error(case: GradingCase, settings: GradeSettings, error: BaseException) -> CaseResult:
+def unscored_result(case: GradingCase, verdict: Verdict, message: str) -> AnyCaseResult:
+    """The result of ``case`` at its level (E/C or noise) without a run or a score: 0 points, as ``message`` says."""
+    if case.noise is not None:
+        return noise_case_result(case, verdict, message)
+    return case_result(case, verdict, message)
+
+
+def judge_error(case: GradingCase, settings: GradeSettings, error: BaseException) -> AnyCaseResult:
     """The result of a case on which the grader itself failed."""
     text = "".join(traceback.format_exception(type(error), error, error.__traceback__)).rstrip()
-    return _result(case, Verdict.JE, f"the grader failed on this case; tell the course staff:\n{text}", settings)
-
-
-def _failure_verdict(run: SandboxRun, limits: Limits) -> tuple[Verdict, str]:
-    where = f" in {run.phase}" if run.phase else ""
-    if run.status in (RunStatus.TLE_CPU, RunStatus.TLE_WALL):
-        return Verdict.TLE, f"{run.details}{where}"
-    if run.status is RunStatus.FAILED and run.fail is not None:
-        if run.fail.kind == "memory":
-            return Verdict.MLE, f"ran out of memory (limit {limits.as_bytes // 2**20} MiB){where}"
-        return Verdict.RTE, f"failed{where}:\n{run.details}"
-    if run.status is RunStatus.SIGNALLED and (
-        run.memory_limit_hit or run.max_rss_kib * 1024 >= _MEMORY_FRACTION * limits.as_bytes
-    ):
-        return Verdict.MLE, f"ran out of memory (limit {limits.as_bytes // 2**20} MiB){where}"
-    if run.status is RunStatus.EXITED:
-        return Verdict.RTE, f"{run.details}; did the submission call os._exit()?"
-    if run.status is RunStatus.SANDBOX_ERROR:
-        return Verdict.JE, f"the sandbox could not run the submission; tell the course staff: {run.details}"
-    return Verdict.RTE, f"{run.details}{where}"
-
-
-def _clean_paths(text: str, run: SandboxRun, submission: Submission) -> str:
-    """Tracebacks name the sandbox copy; show the student's own path instead."""
-    if run.hello is None:
-        return text
-    return text.replace(run.hello.workdir.rstrip("/") + "/", f"{submission.folder}/")
+    message = f"the grader failed on this case; tell the course staff:\n{text}"
+    if case.noise is not None:
+        return noise_case_result(case, Verdict.JE, message, hidden_policy=not settings.reveal_hidden)
+    return _result(case, Verdict.JE, message, settings)
 
 
 def grade_case(
@@ -158,12 +124,16 @@ def grade_case(
     settings: GradeSettings,
     cancel: threading.Event | None = None,
     children: ChildPool | None = None,
-) -> CaseResult:
+) -> AnyCaseResult:
     """Run ``submission`` on ``case`` and judge it; a grader failure becomes a JE result.
 
-    The run takes its child from ``children`` when given (see ``grader.child_pool``).
+    A case of the noise level is judged by ``grader.noise_grading``, its
+    result a ``NoiseCaseResult``. The run takes its child from ``children``
+    when given (see ``grader.child_pool``).
     """
     try:
+        if case.noise is not None:
+            return grade_noise_case(submission, case, settings, cancel, children)
         return _grade(submission, case, settings, cancel, children)
     except Exception as error:
         return judge_error(case, settings, error)
@@ -179,7 +149,7 @@ def _grade(
     if submission.files is None:
         return _result(case, Verdict.RTE, submission.problem, settings)
     mode = settings.sandbox_mode()
-    if case.hidden and mode is SandboxMode.UNSANDBOXED and not settings.unsandboxed_hidden:
+    if refuses_hidden(case.hidden, mode, settings):
         refused = _result(case, Verdict.JE, REFUSED_HIDDEN, settings)
         return refused._replace(message=REFUSED_HIDDEN, isolation={"mode": mode.value})
     params = case.case.params
@@ -201,8 +171,8 @@ def _grade(
     )
     title = f"{submission.name}: {submission.path.name} on {case.name}"
     if run.status is not RunStatus.DONE or run.done is None:
-        verdict, message = _failure_verdict(run, settings.limits)
-        message = _clean_paths(message, run, submission)
+        verdict, message = failure_verdict(run, settings.limits)
+        message = clean_paths(message, run, submission)
         note = f"partial: {verdict.value} ({verdict.meaning}) after {checker.scans} scans; this replay shows them"
         replay = _replay(case, checker, title, [note]) if settings.replays else None
         return _result(case, verdict, message, settings, run, replay=replay)

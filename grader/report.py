@@ -14,6 +14,22 @@ The JSON record of a submission (``schema`` 1; keys are only ever added)::
                 "details_by_check": {"occupied": [], "map": ["map: ..."], "updates": [], "inflated": []},
                 "output": "..."}]}
 
+With noisy cases graded (the noise level, outside ``total`` and
+``grade``), the record also holds, after ``cases``::
+
+     "noise_total": 27.3, "noise_max": 30,
+     "noise_cases": [{"name": "noisy_glass_office", "hidden": false, "verdict": "WA",
+                      "points": 7.3, "max_points": 10, "taken": true, "updates_valid": true,
+                      "scores": {"precision": 0.85, "recall": 0.9, "f1": 0.87, "free_mapped_free": 0.96,
+                                 "trail_cells": 0, "trail_left_occupied": 0,
+                                 "predicted_occupied": 2800, "true_occupied": 1621},
+                      "cpu_s": 4.1, "wall_s": 4.3, "message": "...", "details": ["noise: ..."],
+                      "output": "..."}]
+
+``taken`` is false for a submission without ``CountingMapping``;
+``scores`` (``grader.noise_score.NoiseScore``) and ``updates_valid`` are
+``null`` when the map was not scored, and for a hidden case.
+
 ``verdict`` is one of AC WA RTE TLE MLE JE; a check is ``true``,
 ``false`` or ``null`` (not evaluated: the run did not reach the end, or a
 hidden case); ``cpu_s`` is CPU seconds, and so is ``time_s``, its older
@@ -23,7 +39,8 @@ level). ``--json`` writes the record of one submission, or a list of
 records for several.
 
 The gradebook has one row per student: ``student``, one column of points
-per case, ``total``, ``max``, ``grade``.
+per case, ``total``, ``max``, ``grade``; with noisy cases graded, then one
+column per noisy case (``<case> (noise)``), ``noise_total`` and ``noise_max``.
 
 Gradescope's ``results.json`` is written by ``grader.gradescope_results``.
 """
@@ -40,7 +57,9 @@ from typing import Any
 
 from mapping_assignment.atomic_write import write_text_atomically
 
-from .results import CaseResult, CheckName, Detail, SubmissionResult
+from .noise_feedback import points_text
+from .noise_score import NoiseScore
+from .results import CaseResult, CheckName, Detail, NoiseCaseResult, SubmissionResult
 from .scoring import Checks
 from .verdict import Verdict
 
@@ -87,9 +106,27 @@ def _case_record(case: CaseResult) -> dict[str, Any]:
     }
 
 
+def _noise_record(case: NoiseCaseResult) -> dict[str, Any]:
+    return {
+        "name": case.name,
+        "hidden": case.hidden,
+        "verdict": case.verdict.value,
+        "points": case.points,
+        "max_points": case.max_points,
+        "taken": case.taken,
+        "updates_valid": case.updates_valid,
+        "scores": case.score._asdict() if case.score is not None else None,
+        "cpu_s": case.cpu_s,
+        "wall_s": case.wall_s,
+        "message": case.message,
+        "details": list(case.details),
+        "output": case.output,
+    }
+
+
 def record(result: SubmissionResult) -> dict[str, Any]:
     """The JSON record of ``result``."""
-    return {
+    document = {
         "schema": SCHEMA,
         "submission": result.submission,
         "path": result.path,
@@ -100,6 +137,11 @@ def record(result: SubmissionResult) -> dict[str, Any]:
         "sandbox": result.sandbox,
         "cases": [_case_record(case) for case in result.cases],
     }
+    if result.noise:
+        document["noise_total"] = result.noise_total
+        document["noise_max"] = result.noise_max
+        document["noise_cases"] = [_noise_record(case) for case in result.noise]
+    return document
 
 
 def _details_from(data: dict[str, Any]) -> tuple[Detail, ...]:
@@ -132,6 +174,26 @@ def _case_from(data: dict[str, Any]) -> CaseResult:
     )
 
 
+def _noise_case_from(data: dict[str, Any]) -> NoiseCaseResult:
+    scores = data["scores"]
+    updates_valid = data["updates_valid"]
+    return NoiseCaseResult(
+        name=str(data["name"]),
+        hidden=bool(data["hidden"]),
+        verdict=Verdict(data["verdict"]),
+        points=float(data["points"]),
+        max_points=int(data["max_points"]),
+        taken=bool(data["taken"]),
+        score=NoiseScore(**scores) if scores is not None else None,
+        updates_valid=bool(updates_valid) if updates_valid is not None else None,
+        cpu_s=float(data["cpu_s"]),
+        wall_s=float(data["wall_s"]),
+        message=str(data["message"]),
+        details=tuple(str(text) for text in data["details"]),
+        output=str(data["output"]),
+    )
+
+
 def read_record(path: Path) -> SubmissionResult | None:
     """The result stored at ``path``, or None when there is none or it is not a record of this schema."""
     try:
@@ -139,8 +201,15 @@ def read_record(path: Path) -> SubmissionResult | None:
         if data.get("schema") != SCHEMA:
             return None
         cases = tuple(_case_from(case) for case in data["cases"])
+        noise = tuple(_noise_case_from(case) for case in data.get("noise_cases", ()))
         return SubmissionResult(
-            str(data["submission"]), str(data["path"]), str(data["key"]), cases, dict(data["sandbox"]), reused=True
+            str(data["submission"]),
+            str(data["path"]),
+            str(data["key"]),
+            cases,
+            dict(data["sandbox"]),
+            reused=True,
+            noise=noise,
         )
     except (OSError, ValueError, KeyError, TypeError, AttributeError):
         return None
@@ -153,17 +222,24 @@ def write_json(path: Path, results: Sequence[SubmissionResult]) -> None:
 
 
 def gradebook_text(results: Sequence[SubmissionResult]) -> str:
+    """The CSV gradebook; the noise level's columns come after ``grade``, and only when a noisy case was graded."""
     names: list[str] = []
+    noisy: list[str] = []
     for result in results:
         names.extend(case.name for case in result.cases if case.name not in names)
+        noisy.extend(case.name for case in result.noise if case.name not in noisy)
+    noise_header = [*(f"{name} (noise)" for name in noisy), "noise_total", "noise_max"] if noisy else []
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(["student", *names, "total", "max", "grade"])
+    writer.writerow(["student", *names, "total", "max", "grade", *noise_header])
     for result in results:
         points = {case.name: case.points for case in result.cases}
-        writer.writerow(
-            [result.submission, *(points.get(name, "") for name in names), result.total, result.max, result.grade]
-        )
+        row: list[object] = [result.submission, *(points.get(name, "") for name in names)]
+        row += [result.total, result.max, result.grade]
+        if noisy:
+            noise_points = {case.name: points_text(case.points) for case in result.noise}
+            row += [*(noise_points.get(name, "") for name in noisy), points_text(result.noise_total), result.noise_max]
+        writer.writerow(row)
     return buffer.getvalue()
 
 

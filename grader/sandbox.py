@@ -22,7 +22,7 @@ run is isolated in one of three modes (``grader.jail.SandboxMode``):
     limits; ``grader.grading`` refuses hidden cases unless told otherwise.
 
 In every mode the child gets its settings (the submission's files, the
-case's log and map, its limits) as JSON on stdin, reports over a pipe
+class to run, the case's log and map, its limits) as JSON on stdin, reports over a pipe
 whose number the submission is not told (``mapping_assignment.run_facts``), and has its
 stdout and stderr captured on a second pipe, kept up to ``output_kept``
 bytes, shown as output and never parsed. CPU time, address space, file
@@ -35,7 +35,8 @@ Scores come from the grader's own checks of raw facts, never from
 anything printed: a report counts only as ``hello`` (sent before the
 submission's code exists in the process, echoing this run's random nonce
 and the case's scan count), then exactly one frame per scan of the case in
-order, then ``done``. Expected outputs never leave the grader's process.
+order, then ``done``. Expected outputs (and a noisy case's truth) never
+leave the grader's process.
 What is not guaranteed: the submission shares a process with the child's
 runner, so it can find the channel and write frames itself; but to pass it
 must still produce the reference's exact maps, i.e. solve the case.
@@ -65,6 +66,7 @@ from typing import NamedTuple
 
 from mapping_assignment.case import LOG_NAME, Case
 from mapping_assignment.run_facts import ScanFrame
+from mapping_assignment.submission import MAPPING_CLASS
 
 from . import config, uid_sandbox
 from .cgroup import RunCgroup
@@ -436,8 +438,12 @@ def run_in_sandbox(
     mode: SandboxMode,
     cancel: threading.Event | None = None,
     child: StartedChild | None = None,
+    mapping_class: str = MAPPING_CLASS,
+    inflate: bool = True,
 ) -> SandboxRun:
-    """Run the submission on ``case`` (maps of ``cells`` cells), isolated as ``mode`` says.
+    """Run the submission's ``mapping_class`` on ``case`` (maps of ``cells`` cells), isolated as ``mode`` says.
+
+    Without ``inflate`` the run ends after the last scan's update (``inflate_map`` is not called).
 
     ``child`` is a child started ahead by ``start_child`` (one is started
     here without it); the run owns it from now on. ``on_scan`` may raise
@@ -453,6 +459,8 @@ def run_in_sandbox(
         settings = {
             "case": _case_input(case),
             "submission": files.main,
+            "mapping_class": mapping_class,
+            "inflate": inflate,
             "files": [[name, base64.b64encode(content).decode("ascii")] for name, content in files.files],
             "workdir": child.workdir,
             "nonce": nonce,

@@ -119,6 +119,7 @@ def _files_row(probe: _Probe, folder: Path) -> CheckRow:
         str(PACKAGE_ROOT / "reference" / "mapping.py"),
         str(PACKAGE_ROOT / "reference" / "fast.py"),
         str(PACKAGE_ROOT / "testcases" / "hidden"),
+        str(PACKAGE_ROOT / "testcases" / "noise_hidden"),
         str(canary),
         "/etc/shadow",
         "/root/.bash_history",

@@ -39,7 +39,7 @@ class Mapping:
 """
 
 # Names of files that hold an expected output, a case or a solution.
-SECRET_NAMES = ("c_map.png", "e_map.png", "touched_bounds.json", "fast.py", "case.txt")
+SECRET_NAMES = ("c_map.png", "e_map.png", "touched_bounds.json", "truth_map.png", "fast.py", "case.txt")
 
 # {secrets}: paths to try to read; {names}: file names to look for in a walk of the whole disk.
 FILES_PROBE = """import os

@@ -9,6 +9,14 @@ no shipped file imports it, and the student kit, which lacks it, grades
 case directories only. Cases in a directory named in
 ``config.HIDDEN_SUITES`` are hidden.
 
+A case whose ``expected/`` also holds the truth of a noisy run
+(``grader.noise_truth``) is a case of the noise level: it is graded
+with the submission's ``CountingMapping`` against that truth, apart from the
+E/C totals. Its suites (``config.NOISE_SUITES``) are graded with ``--suite
+noise``, and with every other suite too when ``config.NOISE_IN_ALL_SUITES``.
+The truth stays in the grader's process: a run gets only the log and the
+map's parameters (``grader.sandbox``).
+
 A log's expected outputs are computed on a background thread, one log
 after the other, while the runs go on: a run needs them only when it is
 scored. Everything that can be wrong with a case (its files, its format,
@@ -29,6 +37,8 @@ from mapping_assignment.course_log import LogFormatError
 
 from . import config
 from .expected import Expected, ExpectedError, read_expected
+from .noise_score import NoiseBandError, noise_points
+from .noise_truth import TRUTH_NAME, NoiseTruth, read_noise_truth
 
 __all__ = [
     "SUITES",
@@ -39,9 +49,10 @@ __all__ = [
     "find_reference_outputs",
     "load_cases",
     "outputs_ready",
+    "suite_folders",
 ]
 
-SUITES = ("public", "hidden", "all")
+SUITES = ("public", "hidden", "all", "noise")
 EXPECTED_DIR = "expected"
 REFERENCE_OUTPUTS = "reference.outputs"  # by name: the kits the builders select never hold it
 
@@ -58,6 +69,7 @@ class GradingCase(NamedTuple):
     outputs: Future[Expected]  # already done for a case directory; computed in the background for a log
     hidden: bool
     digest: str  # hash of every file of the case
+    noise: NoiseTruth | None = None  # the truth a case of the noise level is scored against
 
     @property
     def expected(self) -> Expected:
@@ -73,8 +85,26 @@ def _is_case_dir(path: Path) -> bool:
     return path.is_dir() and (path / "case.txt").is_file()
 
 
-def find_case_paths(paths: Sequence[Path] | None, suite: str, testcases: Path) -> list[Path]:
-    """The case paths named by ``--cases`` or, without it, those of ``suite`` under ``testcases``."""
+def suite_folders(suite: str, noise: bool | None = None) -> tuple[str, ...]:
+    """The folders of ``testcases/`` that ``suite`` grades; ``noise`` (default: the config's switch) adds the noisy.
+
+    >>> suite_folders("all", noise=False), suite_folders("noise"), suite_folders("hidden", noise=True)
+    (('public', 'hidden'), ('noise_public', 'noise_hidden'), ('hidden', 'noise_hidden'))
+    """
+    with_noise = config.NOISE_IN_ALL_SUITES if noise is None else noise
+    public, hidden = config.NOISE_SUITES
+    if suite == "noise":
+        return config.NOISE_SUITES
+    course = {"public": ("public",), "hidden": ("hidden",), "all": ("public", "hidden")}[suite]
+    noisy = {"public": (public,), "hidden": (hidden,), "all": config.NOISE_SUITES}[suite]
+    return course + noisy if with_noise else course
+
+
+def find_case_paths(paths: Sequence[Path] | None, suite: str, testcases: Path, noise: bool | None = None) -> list[Path]:
+    """The case paths named by ``--cases`` or, without it, those of ``suite`` under ``testcases``.
+
+    ``noise`` is ``suite_folders``'s: False keeps to the course's own cases whatever the config says.
+    """
     if paths:
         found: list[Path] = []
         for path in paths:
@@ -88,7 +118,7 @@ def find_case_paths(paths: Sequence[Path] | None, suite: str, testcases: Path) -
             else:
                 raise SuiteError(f"{path}: no such case (give a case directory, a suite directory or a .txt log)")
         return found
-    suites = ("public", "hidden") if suite == "all" else (suite,)
+    suites = suite_folders(suite, noise)
     found = []
     for name in suites:
         folder = testcases / name
@@ -143,6 +173,19 @@ def _read_outputs(expected_dir: Path, case: Case) -> Future[Expected]:
     return outputs_ready(expected)
 
 
+def _read_truth(expected_dir: Path, case: Case) -> NoiseTruth:
+    truth = read_noise_truth(expected_dir)
+    shape = (case.params.height, case.params.width)
+    if truth.truth.shape != shape:
+        raise SuiteError(f"{expected_dir / TRUTH_NAME}: not {case.params.width}x{case.params.height}; regenerate it")
+    bands = truth.bands
+    try:
+        noise_points(bands.counting.f1, bands.naive.f1, bands.counting.f1)
+    except NoiseBandError as error:
+        raise SuiteError(f"{expected_dir}: {error}") from None
+    return truth
+
+
 def _load(path: Path, background: ThreadPoolExecutor, compute: ComputeExpected | None) -> GradingCase:
     case = load_case(path)
     expected_dir = path / EXPECTED_DIR
@@ -156,7 +199,8 @@ def _load(path: Path, background: ThreadPoolExecutor, compute: ComputeExpected |
     else:
         outputs = background.submit(compute, case)
     hidden = path.is_dir() and path.parent.name in config.HIDDEN_SUITES
-    return GradingCase(case.name, case, outputs, hidden, _digest(path))
+    noise = _read_truth(expected_dir, case) if (expected_dir / TRUTH_NAME).is_file() else None
+    return GradingCase(case.name, case, outputs, hidden, _digest(path), noise)
 
 
 def load_cases(paths: Sequence[Path], compute: ComputeExpected | None = None) -> list[GradingCase]:

@@ -5,7 +5,8 @@ unpacked zip. The layout is Gradescope's, under ``/autograder`` (or
 ``--root``, or ``$AUTOGRADER_ROOT``):
 
 * ``source/``: the zip's contents: the grader, the student kit,
-  ``testcases/public`` and ``testcases/hidden`` with their expected outputs;
+  ``testcases/public`` and ``testcases/hidden`` with their expected outputs
+  (and the noise level's suites, when the course grades them in every suite);
 * ``submission/``: the student's files, ``mapping.py`` (found in a folder
   too, when it is the only one; other ``.py`` files beside it come along);
 * ``results/results.json``: written here, atomically, whatever happens:

@@ -10,7 +10,12 @@ The zip (Gradescope's autograder specification) holds, at its top level:
   autograder, the grader and its sandboxed child), chosen by
   ``shipping.closure``, which refuses any solution: the expected outputs are
   precomputed, and a student who escapes the sandbox must find none;
-* ``testcases/public`` and ``testcases/hidden``, every file of every case.
+* ``testcases/public`` and ``testcases/hidden``, every file of every case;
+  and, when the course grades the noise level in every suite
+  (``grader.config.NOISE_IN_ALL_SUITES``), ``testcases/noise_public`` and
+  ``testcases/noise_hidden`` with their truths, so the autograder (which
+  grades ``--suite all``) gives each noisy case its own test. With the
+  switch off (the default) the zip holds no noisy case.
 
 The same tree gives the same bytes: entries sorted, every time stamp
 1980-01-01 00:00, modes 0644 (0755 for the two scripts), one compression
@@ -26,7 +31,9 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import NamedTuple
 
+from grader import config
 from grader.expected import BOUNDS_NAME, C_MAP_NAME, E_MAP_NAME, INFLATED_NAME
+from grader.noise_truth import DYNAMIC_NAME, SCORES_NAME, TRUTH_NAME
 from mapping_assignment.atomic_write import write_bytes_atomically
 from shipping.closure import ClosureError, module_closure
 from student_kit.zip_file import deterministic_zip
@@ -56,6 +63,7 @@ SUITES = ("public", "hidden")
 # pyproject.toml's runtime dependencies less rosbags, which only scripts/ (making cases) needs.
 REQUIREMENTS = ("numpy>=1.24", "Pillow>=10")
 _EXPECTED_FILES = (E_MAP_NAME, C_MAP_NAME, INFLATED_NAME, BOUNDS_NAME)
+_NOISE_FILES = (TRUTH_NAME, DYNAMIC_NAME, SCORES_NAME)
 
 
 class BuildError(Exception):
@@ -74,6 +82,7 @@ class BuildSummary(NamedTuple):
     size: int  # bytes of the zip
     public_cases: int
     hidden_cases: int
+    noise_cases: int = 0  # of the noise level, public and hidden
 
 
 def _regular_files(folder: Path, repo: Path) -> Iterable[Path]:
@@ -100,17 +109,18 @@ def _package_entries(repo: Path) -> list[ZipEntry]:
     return [ZipEntry(str(path), text.encode("utf-8")) for path, text in modules.items()]
 
 
-def _case_entries(repo: Path) -> tuple[list[ZipEntry], dict[str, int]]:
+def _case_entries(repo: Path, noise: bool) -> tuple[list[ZipEntry], dict[str, int]]:
     entries: list[ZipEntry] = []
     counts: dict[str, int] = {}
-    for suite in SUITES:
+    for suite in (*SUITES, *(config.NOISE_SUITES if noise else ())):
         folder = repo / "testcases" / suite
         cases = sorted(path for path in folder.iterdir() if path.is_dir()) if folder.is_dir() else []
         if not cases:
             raise BuildError(f"{folder}: no cases; run make testcases")
+        needed = (*_EXPECTED_FILES, *(_NOISE_FILES if suite in config.NOISE_SUITES else ()))
         for case in cases:
             missing = [name for name in ("case.txt",) if not (case / name).is_file()]
-            missing += [f"expected/{name}" for name in _EXPECTED_FILES if not (case / "expected" / name).is_file()]
+            missing += [f"expected/{name}" for name in needed if not (case / "expected" / name).is_file()]
             if missing:
                 raise BuildError(f"{case}: missing {', '.join(missing)}; run make testcases")
             entries.extend(_read(path, repo) for path in _regular_files(case, repo))
@@ -118,11 +128,14 @@ def _case_entries(repo: Path) -> tuple[list[ZipEntry], dict[str, int]]:
     return entries, counts
 
 
-def autograder_entries(repo: Path = REPO_ROOT) -> tuple[list[ZipEntry], dict[str, int]]:
-    """Every file of the zip, sorted by name, and the number of cases per suite."""
+def autograder_entries(repo: Path = REPO_ROOT, noise: bool | None = None) -> tuple[list[ZipEntry], dict[str, int]]:
+    """Every file of the zip, sorted by name, and the number of cases per suite.
+
+    ``noise`` (default: ``config.NOISE_IN_ALL_SUITES``) ships the noise level's suites too.
+    """
     scripts = [_read(repo / "gradescope" / name, repo, executable=True, name=name) for name in EXECUTABLES]
     requirements = ZipEntry("requirements.txt", "".join(f"{line}\n" for line in REQUIREMENTS).encode())
-    cases, counts = _case_entries(repo)
+    cases, counts = _case_entries(repo, config.NOISE_IN_ALL_SUITES if noise is None else noise)
     entries = [*scripts, requirements, *_package_entries(repo), *cases]
     names = [entry.name for entry in entries]
     if len(set(names)) != len(names):
@@ -130,14 +143,15 @@ def autograder_entries(repo: Path = REPO_ROOT) -> tuple[list[ZipEntry], dict[str
     return sorted(entries, key=lambda entry: entry.name), counts
 
 
-def build_autograder(out: Path = DEFAULT_OUT, repo: Path = REPO_ROOT) -> BuildSummary:
-    """Write the autograder zip to ``out`` (atomically); raises ``BuildError``."""
-    entries, counts = autograder_entries(repo)
+def build_autograder(out: Path = DEFAULT_OUT, repo: Path = REPO_ROOT, noise: bool | None = None) -> BuildSummary:
+    """Write the autograder zip to ``out`` (atomically); raises ``BuildError``. ``noise``: ``autograder_entries``'s."""
+    entries, counts = autograder_entries(repo, noise)
     executable = {entry.name for entry in entries if entry.executable}
     data = deterministic_zip(((entry.name, entry.data) for entry in entries), executable)
     out.parent.mkdir(parents=True, exist_ok=True)
     write_bytes_atomically(out, data)
-    return BuildSummary(out, len(entries), len(data), counts["public"], counts["hidden"])
+    noisy = sum(counts.get(suite, 0) for suite in config.NOISE_SUITES)
+    return BuildSummary(out, len(entries), len(data), counts["public"], counts["hidden"], noisy)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -156,6 +170,7 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"wrote {summary.path}: {summary.entries} files, {summary.size / 2**20:.1f} MiB; "
         f"{summary.public_cases} public and {summary.hidden_cases} hidden cases"
+        + (f", {summary.noise_cases} of the noise level" if summary.noise_cases else "")
     )
     return 0
 

@@ -15,8 +15,8 @@ from collections.abc import Sequence
 from concurrent.futures import Future, ThreadPoolExecutor, wait
 
 from grader.batch import rerun_key
-from grader.grading import GradeSettings, case_result, grade_case
-from grader.results import CaseResult, SubmissionResult
+from grader.grading import GradeSettings, grade_case, unscored_result
+from grader.results import AnyCaseResult, SubmissionResult
 from grader.submissions import Submission
 from grader.suite import GradingCase
 from grader.verdict import Verdict
@@ -24,13 +24,13 @@ from grader.verdict import Verdict
 __all__ = ["grade_within", "out_of_time"]
 
 
-def out_of_time(case: GradingCase, budget_s: float) -> CaseResult:
-    """The result of a case that had not finished when the time budget ran out."""
+def out_of_time(case: GradingCase, budget_s: float) -> AnyCaseResult:
+    """The result of a case (at its level) that had not finished when the time budget ran out."""
     message = (
         f"not finished when the autograder's {budget_s:g} s for all cases ran out; "
         "the earlier cases took too long: make update_map faster"
     )
-    return case_result(case, Verdict.TLE, message)
+    return unscored_result(case, Verdict.TLE, message)
 
 
 def grade_within(
@@ -39,7 +39,7 @@ def grade_within(
     """Grade ``submission`` on ``cases`` with ``jobs`` runs at a time, stopping when ``budget_s`` is over."""
     cancel = threading.Event()
     with ThreadPoolExecutor(max_workers=max(1, jobs), thread_name_prefix="gradescope") as pool:
-        futures: list[Future[CaseResult]] = [
+        futures: list[Future[AnyCaseResult]] = [
             pool.submit(grade_case, submission, case, settings, cancel) for case in cases
         ]
         in_time, _ = wait(futures, timeout=budget_s)
@@ -58,4 +58,4 @@ def grade_within(
         results.append(result)
     isolation = next((result.isolation for result in results if result.isolation), None) or {}
     key = rerun_key(submission, cases, settings)
-    return SubmissionResult(submission.name, str(submission.path), key, tuple(results), dict(isolation))
+    return SubmissionResult.of_cases(submission.name, str(submission.path), key, results, dict(isolation))

@@ -272,8 +272,9 @@ def build_package(
     """Build the package at ``out`` (replacing it); ``BuildError`` when the cases or the code do not fit."""
     out = Path(out).absolute()
     try:
-        public = load_cases(find_case_paths(None, "public", Path(testcases)))
-        hidden = load_cases(find_case_paths(None, "hidden", Path(testcases)))
+        # The course's 88-point problem: never the noise level's cases, whatever the config says.
+        public = load_cases(find_case_paths(None, "public", Path(testcases), noise=False))
+        hidden = load_cases(find_case_paths(None, "hidden", Path(testcases), noise=False))
         samples = [case_files(case, SAMPLE_SCANS) for case in public]
         secret = [case_files(case) for case in [*public, *hidden]]
     except (SuiteError, CaseFilesError) as error:

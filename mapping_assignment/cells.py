@@ -4,7 +4,8 @@ The grid stores cells as ``int8``. The course's ``Mapping`` receives them as
 keyword arguments (``MAPPING_ARGUMENTS``); the course wrote ``np.int8(128)``
 and ``np.int8(254)`` there, which numpy 2 refuses, so they are given as the
 int8 values those numbers wrap to. Every module that names, draws or checks a
-cell value takes it from here.
+cell value takes it from here, and so does the noise level's picture of a
+map against the truth (``grader.noise_feedback``) for its three marks.
 
 >>> [cell_name(value) for value in (UNKNOWN, FREE, OCCUPIED, C_SPACE, 7)]
 ['unknown', 'free', 'occupied', 'C-space', '7']
@@ -21,10 +22,13 @@ __all__ = [
     "CELL_NAMES",
     "CELL_VALUES",
     "C_SPACE",
+    "FALSE_OCCUPIED_COLOUR",
     "FREE",
     "MAPPING_ARGUMENTS",
+    "MISSED_WALL_COLOUR",
     "OCCUPIED",
     "OTHER_COLOUR",
+    "TRAIL_COLOUR",
     "UNKNOWN",
     "cell_name",
 ]
@@ -44,6 +48,10 @@ CELL_COLOURS: dict[int, tuple[int, int, int]] = {
     C_SPACE: (255, 0, 0),
 }
 OTHER_COLOUR = (0, 0, 255)  # a value that is none of the four
+# A map against the truth: none is a cell colour above, so each mark stands out on a faded map.
+FALSE_OCCUPIED_COLOUR = (255, 0, 255)  # occupied, but no true wall within a cell of it
+MISSED_WALL_COLOUR = (0, 170, 255)  # a true wall with no occupied cell within a cell of it
+TRAIL_COLOUR = (0, 160, 0)  # the outline of the cells a mover passed through
 
 MAPPING_ARGUMENTS: dict[str, np.int8] = {
     "unknown_space": np.int8(UNKNOWN),

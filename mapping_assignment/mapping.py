@@ -33,6 +33,9 @@ The grade
 E: the occupied cells of your map are right.
 C: also the free cells, the update rectangle of every scan, and the
    inflated map (C-space) are right.
+
+Optional: the noise level, an extension with points of its own (not part
+of the grade): class CountingMapping at the end of this file.
 """
 
 # Python standard library
@@ -289,3 +292,96 @@ class Mapping:
 
         # Return the inflated map
         return grid_map
+
+
+class CountingMapping(Mapping):
+    """Optional, the noise level: a map that stays right when the laser is noisy.
+
+    This level is an extension: it earns its own points, apart from the E
+    and C points and the grade. Leave this class as it is if you do not take
+    it on (its cases then score 0).
+
+    A real laser is noisy. Its ranges scatter by a few centimetres, more
+    than a cell; glass and mirrors now and then give a wrong, short reading;
+    some beams return nothing (inf or nan); and people walk through the room.
+    Mapping.update_map trusts every reading, so each wrong one leaves a wall
+    where there is none, and a person walking by leaves a trail of walls.
+
+    The remedy: do not trust a single measurement. Count, for every cell,
+    how often a beam ended in it (a hit: something is there) and how often a
+    beam passed through it (a miss: it is free), and decide from the counts.
+
+    The runner calls this class exactly as it calls Mapping, on the noisy
+    cases (testcases/noise_public: `make test-noise`). Its final map is
+    compared with the truth (expected/truth_map.png of each case): the map a
+    perfect laser would have given from the same poses. See the README's
+    section on the noise level for how that is scored.
+    """
+
+    def __init__(self, unknown_space, free_space, c_space, occupied_space,
+                 radius, optional=None):
+        super().__init__(unknown_space, free_space, c_space, occupied_space,
+                         radius, optional)
+        # Your counts, one per cell, kept from scan to scan (see update_map).
+        self.counts = None
+
+    def update_map(self, grid_map, pose, scan):
+        """Adds the scan to the counts, then updates the cells it counted.
+
+        Step by step:
+            1. The counts. Keep one number per cell on self (self.counts: a
+               dict of (x, y), or a numpy array of grid_map.get_height() by
+               grid_map.get_width() made on the first scan); every count
+               starts at 0.
+
+            2. The beams. Take the beams, their end cells and the robot's
+               cell exactly as in steps 1 to 4 of Mapping.update_map.
+
+            3. Count them. For every beam:
+                 - its end cell is a hit: add HIT to its count;
+                 - every cell of self.raytrace(start, end) is a miss:
+                   subtract MISS from its count.
+               Choose HIT, MISS and the thresholds below yourself.
+
+            4. Decide every cell this scan counted, from its count:
+                 - at least OCCUPIED_AT: self.occupied_space;
+                 - at most FREE_AT: self.free_space;
+                 - in between: self.unknown_space (not sure yet).
+
+            5. The update, as in step 7 of Mapping.update_map: the smallest
+               rectangle holding every cell you wrote in this scan, and the
+               map's values in it. It must be valid, as for C: a case where
+               some update is not valid scores 0.
+
+        Choosing the numbers:
+            - One wrong reading must not make a wall: a wall needs more
+              than one hit (OCCUPIED_AT above HIT).
+            - The range noise scatters a wall's readings over the cells
+              around it, so beams that read a little long pass through the
+              wall's own cell about as often as others end in it: a hit must
+              outweigh several misses, or your walls wear away.
+            - A person who walked by was hit while there, and is seen
+              through once gone: the misses win the cell back. The fewer
+              hits a cell needs, the longer such a trail stays.
+            Look at your maps against the truth with
+            `make test-noise FEEDBACK=feedback` and try a few settings.
+
+        The probabilistic form of this idea is the log-odds of a cell being
+        occupied, log(p / (1 - p)): a hit adds the log-odds of "occupied,
+        given a hit", a miss adds those of "occupied, given a miss" (a
+        negative number), and the thresholds are probabilities turned into
+        log-odds. Your integer count is that sum in whole steps, without a
+        prior. You may use real log-odds instead, or clamp the counts so a
+        cell can change its mind quickly.
+
+        :type grid_map: GridMap
+        :type pose: PoseStamped
+        :type scan: LaserScan
+        """
+
+        """
+        Fill in your solution here
+        """
+
+        # Until then: the map of Mapping, which trusts every reading.
+        return super().update_map(grid_map, pose, scan)

@@ -23,8 +23,9 @@ stream is a sequence of frames, each one line of JSON (an object, at most
     themselves never travel: they are the map's, but for those counted.
 ``done``   ``{"t": "done", "nonce", "scans", "update_s", "inflate_s",
     "inflated": {"shape": [h, w]} | {"error": text}}`` then h·w int8.
-``fail``   ``{"t": "fail", "kind": "error"|"memory"|"exit"|"sandbox",
-    "phase", "details"}``.
+``fail``   ``{"t": "fail", "kind": "error"|"memory"|"exit"|"sandbox"|"missing",
+    "phase", "details"}``; ``missing``: the submission defines no class of
+    the name the run asked for (an optional level it did not take on).
 ``phase``  ``{"t": "phase", "phase": text}``: the child moved on (imported the
     submission, built ``Mapping``), so a later silent exit can say where.
 
@@ -80,7 +81,7 @@ MAX_INT_DIGITS = 20  # enough for any int64; Python's int() would take thousands
 _MAX_FLOAT_CHARS = 40  # a float literal longer than this is no timing the child measured
 _SHOWN = 60  # characters of a hostile value quoted in a ChannelError
 MAX_TEXT = 16 * 1024  # characters of a traceback or error kept in a frame
-FAIL_KINDS = ("error", "memory", "exit", "sandbox")
+FAIL_KINDS = ("error", "memory", "exit", "sandbox", "missing")
 _INDEX = np.dtype("<i4")
 
 

@@ -2,7 +2,8 @@
 
 For every line of the log ``run_case`` builds the ``PoseStamped`` and
 ``LaserScan`` messages, calls ``update_map`` and hands what it returned to
-``on_scan``; at the end it calls ``inflate_map`` on a deep copy of the map.
+``on_scan``; at the end it calls ``inflate_map`` on a deep copy of the map
+(unless told not to: the noise level scores the map alone).
 The command line that draws the maps is ``mapping_assignment.run_command``.
 """
 
@@ -51,8 +52,9 @@ def run_case(
     case: Case,
     submission_path: Path,
     on_scan: ScanCallback | None = None,
+    inflate: bool = True,
 ) -> RunResult:
-    """Feed every scan of ``case`` to ``mapping``, then inflate a copy of the map.
+    """Feed every scan of ``case`` to ``mapping``, then inflate a copy of the map (none without ``inflate``).
 
     Raises ``SubmissionError`` when the submission raises or returns
     something that is not ``(grid_map, update)``.
@@ -75,6 +77,8 @@ def run_case(
         grid_map, update = returned
         if on_scan is not None:
             on_scan(index, grid_map, update)
+    if not inflate:
+        return RunResult(grid_map, None, len(case.records), update_seconds, 0.0)
     started = time.perf_counter()
     try:
         inflated = mapping.inflate_map(copy.deepcopy(grid_map))

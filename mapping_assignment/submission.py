@@ -6,6 +6,10 @@ submitted folder: ``mapping.py``, else the one ``.py`` file defining
 file name works and the stub in this package never shadows it. An
 exception raised while the submission runs becomes ``SubmissionError``
 whose traceback lists only the submission's own lines.
+
+``make_mapping`` builds ``Mapping``, or the class a level names instead:
+the noise level's ``CountingMapping`` (``COUNTING_CLASS``), which a
+submission may leave out (``MissingClassError``).
 """
 
 from __future__ import annotations
@@ -23,8 +27,11 @@ from .cells import MAPPING_ARGUMENTS
 from .course_imports import install_course_modules
 
 __all__ = [
+    "COUNTING_CLASS",
     "MAIN_NAME",
+    "MAPPING_CLASS",
     "MainFileError",
+    "MissingClassError",
     "SubmissionError",
     "find_main_file",
     "load_submission",
@@ -35,6 +42,8 @@ __all__ = [
 
 MODULE_NAME = "submitted_mapping"
 MAIN_NAME = "mapping.py"
+MAPPING_CLASS = "Mapping"
+COUNTING_CLASS = "CountingMapping"  # the noise level's class, optional
 _MAPPING_CLASS = b"class Mapping"
 _LARGEST_SOURCE = 16 * 2**20  # bytes of a file searched for class Mapping
 
@@ -85,6 +94,10 @@ class SubmissionError(Exception):
         self.details = details
 
 
+class MissingClassError(SubmissionError):
+    """The submission defines no class of the name a run asked for: a level it did not take on."""
+
+
 def student_traceback(error: BaseException, path: Path) -> str:
     """The traceback of ``error`` cut to the frames of the file at ``path``."""
     wanted = os.path.realpath(path)
@@ -117,10 +130,16 @@ def load_submission(path: str | os.PathLike[str]) -> ModuleType:
     return module
 
 
-def make_mapping(module: ModuleType, radius: int, optional: Any = None) -> Any:
-    """``module.Mapping`` built with the course's cell values and ``radius``."""
+def make_mapping(module: ModuleType, radius: int, optional: Any = None, class_name: str = MAPPING_CLASS) -> Any:
+    """``module.Mapping`` (or the class ``class_name``) built with the course's cell values and ``radius``.
+
+    Raises ``MissingClassError`` when the module defines no class of that name.
+    """
+    path = Path(module.__file__ or "")
+    chosen = getattr(module, class_name, None)
+    if not isinstance(chosen, type):
+        raise MissingClassError(f"creating {class_name}(...)", f"{path.name} defines no class {class_name}")
     try:
-        return module.Mapping(radius=radius, optional=optional, **MAPPING_ARGUMENTS)
+        return chosen(radius=radius, optional=optional, **MAPPING_ARGUMENTS)
     except Exception as error:
-        path = Path(module.__file__ or "")
-        raise SubmissionError("creating Mapping(...)", student_traceback(error, path)) from None
+        raise SubmissionError(f"creating {class_name}(...)", student_traceback(error, path)) from None
