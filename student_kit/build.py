@@ -34,8 +34,16 @@ from typing import NamedTuple
 from mapping_assignment.atomic_write import write_bytes_atomically
 from shipping.never_shipped import never_shipped
 
-from .contents import KIT_FOLDER, PUBLIC_SUITE, STUDENT_FILE, ContentsError, Transform, kit_entries
-from .leak_check import HIDDEN_SUITE, find_leaks, hidden_case_files, secret_lines, unsolved_problems
+from .contents import (
+    KIT_FOLDER,
+    NOISE_PUBLIC_SUITE,
+    PUBLIC_SUITE,
+    STUDENT_FILE,
+    ContentsError,
+    Transform,
+    kit_entries,
+)
+from .leak_check import HIDDEN_SUITES, find_leaks, hidden_case_files, secret_lines, unsolved_problems
 from .raytrace_check import DEFAULT_SEGMENTS
 from .raytrace_stub import RaytraceStubError, stub_raytrace
 from .template import VARIANTS, Raytrace, TemplateError, render_template
@@ -92,10 +100,10 @@ def _points(count: int) -> str:
     return f"{count} point" if count == 1 else f"{count} points"
 
 
-def _public_case_rows(repo: Path, cases: Sequence[str]) -> str:
+def _public_case_rows(repo: Path, cases: Sequence[str], suite: str = PUBLIC_SUITE) -> str:
     rows = []
     for name in cases:
-        folder = repo / PUBLIC_SUITE / name
+        folder = repo / suite / name
         scans = sum(1 for line in (folder / "case.txt").read_text(encoding="utf-8").splitlines() if line.strip())
         description = (folder / "description.txt").read_text(encoding="utf-8").strip().replace("|", "\\|")
         rows.append(f"| `{name}` | {scans} | {description} |")
@@ -106,7 +114,10 @@ def template_values(repo: Path) -> dict[str, str]:
     """What the README and Makefile templates are filled in with."""
     rules = _grading_rules(repo)
     public = _case_names(repo / PUBLIC_SUITE)
-    count = len(public) + len(_case_names(repo / HIDDEN_SUITE))
+    hidden_suite, noise_hidden_suite = HIDDEN_SUITES
+    count = len(public) + len(_case_names(repo / hidden_suite))
+    noise_public = _case_names(repo / NOISE_PUBLIC_SUITE)
+    noise_count = len(noise_public) + len(_case_names(repo / noise_hidden_suite))
     grades = []
     for grade, per_case in rules.GRADE_THRESHOLDS:
         meaning = {rules.POINTS_PER_CASE: " (every point)", rules.E_POINTS: " (every E point)"}.get(per_case, "")
@@ -125,11 +136,17 @@ def template_values(repo: Path) -> dict[str, str]:
         "public_cases": _public_case_rows(repo, public),
         "run_case": _RUN_CASE if _RUN_CASE in public else public[0] if public else "",
         "segments": str(DEFAULT_SEGMENTS),
+        "noise_count": str(noise_count),
+        "noise_public_count": str(len(noise_public)),
+        "noise_hidden_count": str(noise_count - len(noise_public)),
+        "noise_points": _points(rules.NOISE_POINTS_PER_CASE),
+        "noise_margin": f"{rules.NOISE_FULL_POINTS_MARGIN:g}",
+        "noise_public_cases": _public_case_rows(repo, noise_public, NOISE_PUBLIC_SUITE),
     }
 
 
 def _never_shipped(path: str) -> bool:
-    return never_shipped(path) or path.startswith(f"{HIDDEN_SUITE}/")
+    return never_shipped(path) or path.startswith(tuple(f"{suite}/" for suite in HIDDEN_SUITES))
 
 
 def kit_files(raytrace: Raytrace, repo: Path = REPO_ROOT) -> dict[str, bytes]:
@@ -160,7 +177,7 @@ def check_kit(files: dict[str, bytes], raytrace: Raytrace, repo: Path = REPO_ROO
         leaks = unsolved_problems(student, STUDENT_FILE, methods)
     except SyntaxError as error:
         raise KitBuildError(f"{error.filename}:{error.lineno}: does not parse: {error.msg}") from None
-    hidden_names = _case_names(repo / HIDDEN_SUITE)
+    hidden_names = [name for suite in HIDDEN_SUITES for name in _case_names(repo / suite)]
     leaks += find_leaks(files, secret_lines(repo), hidden_names, hidden_case_files(repo))
     if leaks:
         raise KitBuildError("the kit would leak secrets:\n  " + "\n  ".join(leaks))

@@ -15,6 +15,10 @@ Python files
 ``testcases/public/<case>/``
     Every public case with the files of ``CASE_FILES``: the log, the map
     parameters, the description and the expected maps and update bounds.
+``testcases/noise_public/<case>/``
+    Every public case of the noise level with the files of
+    ``NOISE_CASE_FILES``: the same but the reference's changes, and the
+    truth (``truth_map.png``), the movers' cells and the score bands.
 ``README.md``, ``Makefile``, ``requirements.txt``, ``.gitignore``
     The kit's own files, from ``student_kit/kit_files/`` (README and
     Makefile filled in for the variant by ``student_kit.template``).
@@ -22,7 +26,7 @@ Python files
 Never in the kit (checked on the source and the kit path of every file on
 every build): anything under ``shipping.never_shipped.NEVER_SHIPPED`` (the
 solutions in ``reference/``, the staff's ``scripts/``, ``tests/`` and
-``bench/``) and ``testcases/hidden``. Nor is anything no program imports:
+``bench/``), ``testcases/hidden`` and ``testcases/noise_hidden``. Nor is anything no program imports:
 the repository's README, Makefile and pyproject, ``maps/``, the other build
 sources (``kattis/``, ``gradescope/``) and of ``student_kit/`` all but
 ``kit_files/`` and ``raytrace_check.py``.
@@ -44,6 +48,8 @@ __all__ = [
     "KIT_PACKAGE_DATA",
     "KIT_PROGRAMS",
     "KIT_THIRD_PARTY",
+    "NOISE_CASE_FILES",
+    "NOISE_PUBLIC_SUITE",
     "PUBLIC_SUITE",
     "RAYTRACE_CHECK",
     "STUDENT_FILE",
@@ -81,6 +87,13 @@ CASE_FILES: tuple[str, ...] = (
     "expected/touched_bounds.json",
     "expected/scan_changes.json",
 )
+NOISE_PUBLIC_SUITE = "testcases/noise_public"
+NOISE_CASE_FILES: tuple[str, ...] = (
+    *(name for name in CASE_FILES if name != "expected/scan_changes.json"),
+    "expected/truth_map.png",
+    "expected/dynamic_cells.png",
+    "expected/noise_scores.json",
+)
 
 _KIT_FILES_DIR = "student_kit/kit_files"
 _RAYTRACE_CHECK_SOURCE = "student_kit/raytrace_check.py"
@@ -102,8 +115,8 @@ class KitFile(NamedTuple):
     transform: Transform = Transform.COPY
 
 
-def _public_cases(repo: Path) -> list[str]:
-    suite = repo / PUBLIC_SUITE
+def _public_cases(repo: Path, name: str = PUBLIC_SUITE) -> list[str]:
+    suite = repo / name
     cases = sorted(path.name for path in suite.iterdir() if (path / "case.txt").is_file()) if suite.is_dir() else []
     if not cases:
         raise ContentsError(f"{suite}: no public case (a directory with case.txt); run make testcases")
@@ -135,8 +148,9 @@ def kit_entries(repo: Path, raytrace: Raytrace) -> list[KitFile]:
         else:
             entries.append(KitFile(path, path))
     entries += [KitFile(path, path) for path in KIT_PACKAGE_DATA]
-    for case in _public_cases(repo):
-        entries += [KitFile(f"{PUBLIC_SUITE}/{case}/{name}", f"{PUBLIC_SUITE}/{case}/{name}") for name in CASE_FILES]
+    for suite, files in ((PUBLIC_SUITE, CASE_FILES), (NOISE_PUBLIC_SUITE, NOISE_CASE_FILES)):
+        for case in _public_cases(repo, suite):
+            entries += [KitFile(f"{suite}/{case}/{name}", f"{suite}/{case}/{name}") for name in files]
     entries += [
         KitFile("README.md", f"{_KIT_FILES_DIR}/README.md", Transform.TEMPLATE),
         KitFile("Makefile", f"{_KIT_FILES_DIR}/Makefile", Transform.TEMPLATE),

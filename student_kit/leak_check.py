@@ -1,7 +1,8 @@
 """Check that no file of the kit carries a solution or a hidden case.
 
 The secrets are the solutions (``shipping.never_shipped.SOLUTION_SOURCES``)
-and every file under ``testcases/hidden``. A kit file leaks
+and every file under ``testcases/hidden`` and ``testcases/noise_hidden``
+(``HIDDEN_SUITES``). A kit file leaks
 
 * a solution when it holds a line of one (stripped, at least
   ``MIN_LINE_LENGTH`` characters, not an import, and not a line of the
@@ -14,7 +15,9 @@ The student file is compared with itself, so it gets a check of its own
 (``unsolved_problems``): the methods students write (``update_map``,
 ``inflate_map``, and ``raytrace`` in the stub variant) must hold no loop and
 no comprehension, which every solution needs and the course's stub,
-straight-line code around "Fill in your solution here", has not.
+straight-line code around "Fill in your solution here", has not. Nor may
+any method of the noise level's ``CountingMapping``, whose stub only hands
+each scan to ``Mapping.update_map``.
 
 >>> secret = {"ref.py": "x = 1\\ncells = [trace(a, b) for a, b in pairs_of_cells]\\n"}
 >>> find_leaks({"kit.py": b"cells = [trace(a, b) for a, b in pairs_of_cells]\\n"}, secret, set(), {})
@@ -32,7 +35,7 @@ from pathlib import Path
 from shipping.never_shipped import SOLUTION_SOURCES
 
 __all__ = [
-    "HIDDEN_SUITE",
+    "HIDDEN_SUITES",
     "MIN_COPY_BYTES",
     "MIN_LINE_LENGTH",
     "find_leaks",
@@ -41,10 +44,11 @@ __all__ = [
     "unsolved_problems",
 ]
 
-HIDDEN_SUITE = "testcases/hidden"
+HIDDEN_SUITES: tuple[str, ...] = ("testcases/hidden", "testcases/noise_hidden")
 MIN_LINE_LENGTH = 30
 MIN_COPY_BYTES = 64
 _STUB = "mapping_assignment/mapping.py"
+_COUNTING_CLASS = "CountingMapping"  # every one of its methods is the student's to write
 _LOOPS = (ast.For, ast.AsyncFor, ast.While, ast.ListComp, ast.SetComp, ast.DictComp, ast.GeneratorExp)
 _IMPORT = re.compile(r"^(from\s+\S+\s+)?import\s")
 
@@ -55,9 +59,11 @@ def secret_lines(repo: Path) -> dict[str, str]:
 
 
 def hidden_case_files(repo: Path) -> dict[str, bytes]:
-    """The files under ``testcases/hidden`` of ``repo``, by their path."""
-    folder = repo / HIDDEN_SUITE
-    files = sorted(path for path in folder.rglob("*") if path.is_file()) if folder.is_dir() else []
+    """The files under the ``HIDDEN_SUITES`` of ``repo``, by their path."""
+    files = []
+    for suite in HIDDEN_SUITES:
+        folder = repo / suite
+        files += sorted(path for path in folder.rglob("*") if path.is_file()) if folder.is_dir() else []
     return {path.relative_to(repo).as_posix(): path.read_bytes() for path in files}
 
 
@@ -107,25 +113,40 @@ def find_leaks(
     return leaks
 
 
+def _looping_methods(path: str, cls: ast.ClassDef, methods: Collection[str] | None) -> list[str]:
+    """A problem for each method of ``cls`` (of ``methods``, or every one for None) that holds a loop."""
+    problems = []
+    for method in cls.body:
+        if not isinstance(method, ast.FunctionDef | ast.AsyncFunctionDef):
+            continue
+        if methods is not None and method.name not in methods:
+            continue
+        loops = [node for node in ast.walk(method) if isinstance(node, _LOOPS)]
+        if loops:
+            name = method.name if cls.name == "Mapping" else f"{cls.name}.{method.name}"
+            problems.append(
+                f"{path}:{loops[0].lineno}: {name} holds a loop or a comprehension; the kit must ship the unsolved stub"
+            )
+    return problems
+
+
 def unsolved_problems(source: str, path: str, methods: Collection[str]) -> list[str]:
-    """Why the student file at ``path`` may hold a solution: a loop in one of ``methods`` of ``Mapping``.
+    """Why the student file at ``path`` may hold a solution: a loop in one of ``methods`` of ``Mapping``,
+    or in any method of ``CountingMapping``.
 
     >>> solved = "class Mapping:\\n    def inflate_map(self, m):\\n        return [c for c in m]\\n"
     >>> unsolved_problems(solved, "m.py", ["inflate_map"])
     ['m.py:3: inflate_map holds a loop or a comprehension; the kit must ship the unsolved stub']
+    >>> counting = "class Mapping:\\n    pass\\nclass CountingMapping(Mapping):\\n    def hits(self):\\n"
+    >>> counting += "        while 1: pass\\n"
+    >>> unsolved_problems(counting, "m.py", ["update_map"])
+    ['m.py:5: CountingMapping.hits holds a loop or a comprehension; the kit must ship the unsolved stub']
     """
     tree = ast.parse(source, path)
-    classes = [node for node in tree.body if isinstance(node, ast.ClassDef) and node.name == "Mapping"]
-    if not classes:
+    classes = {node.name: node for node in tree.body if isinstance(node, ast.ClassDef)}
+    if "Mapping" not in classes:
         return [f"{path}: defines no class Mapping; the kit must ship the student stub"]
-    problems = []
-    for method in classes[0].body:
-        if not (isinstance(method, ast.FunctionDef) and method.name in methods):
-            continue
-        loops = [node for node in ast.walk(method) if isinstance(node, _LOOPS)]
-        if loops:
-            problems.append(
-                f"{path}:{loops[0].lineno}: {method.name} holds a loop or a comprehension; "
-                "the kit must ship the unsolved stub"
-            )
+    problems = _looping_methods(path, classes["Mapping"], methods)
+    if _COUNTING_CLASS in classes:
+        problems += _looping_methods(path, classes[_COUNTING_CLASS], None)
     return problems

@@ -29,11 +29,14 @@ import pytest
 from conftest import REFERENCE, REPO, STUB
 from grader.config import POINTS_PER_CASE
 from mapping_assignment.cells import CELL_COLOURS as COLOURS
+from mapping_assignment.cells import FALSE_OCCUPIED_COLOUR, MISSED_WALL_COLOUR, TRAIL_COLOUR
 
 KIT = "mapping_assignment_kit"
 FAST_REFERENCE = REPO / "reference" / "fast.py"
 PUBLIC = sorted(p.name for p in (REPO / "testcases" / "public").iterdir() if (p / "case.txt").is_file())
+NOISE_PUBLIC = sorted(p.name for p in (REPO / "testcases" / "noise_public").iterdir() if (p / "case.txt").is_file())
 HIDDEN = REPO / "testcases" / "hidden"
+NOISE_HIDDEN = REPO / "testcases" / "noise_hidden"
 FULL_MARKS = POINTS_PER_CASE * len(PUBLIC)
 # Lines only a solution has: one of the readable reference, two of the vectorised one.
 SOLUTION_LINES = (
@@ -84,12 +87,15 @@ GRADER = [
         for name in (
             "cli config scoring child child_limits sandbox jail cgroup uid_sandbox sandbox_check "
             "sandbox_probes limits protocol monitor feedback report results suite submissions grading batch verdict "
-            "expected gradescope_results child_pool"
+            "expected gradescope_results child_pool noise_feedback noise_grading noise_score noise_truth run_judging"
         ).split()
     ),
 ]
 CASE_FILES = ["case.txt", "case.json", "description.txt", *(f"expected/{name}" for name in ("e_map.png", "c_map.png"))]
 CASE_FILES += ["expected/c_inflated_map.png", "expected/touched_bounds.json", "expected/scan_changes.json"]
+# A noisy case ships its truth, its movers' cells and its score bands, but no reference changes.
+NOISE_CASE_FILES = [name for name in CASE_FILES if name != "expected/scan_changes.json"]
+NOISE_CASE_FILES += [f"expected/{name}" for name in ("truth_map.png", "dynamic_cells.png", "noise_scores.json")]
 # Variables the kit's Makefile reads from the environment, and those an outer make passes down.
 MAKE_ENVIRONMENT = {"CASE", "MAPPING", "VENV", "FEEDBACK", "MAKEFLAGS", "MFLAGS", "MAKELEVEL", "VIRTUAL_ENV"}
 NETWORK_TROUBLE = (
@@ -161,6 +167,7 @@ def test_kit_holds_exactly_the_allow_list(given_zip: Path, stub_zip: Path) -> No
     expected = {f"mapping_assignment/{name}" for name in MAPPING_ASSIGNMENT}
     expected |= {f"grader/{name}" for name in GRADER}
     expected |= {f"testcases/public/{case}/{name}" for case in PUBLIC for name in CASE_FILES}
+    expected |= {f"testcases/noise_public/{case}/{name}" for case in NOISE_PUBLIC for name in NOISE_CASE_FILES}
     expected |= {"README.md", "Makefile", "requirements.txt", ".gitignore"}
     names = list(entries(given_zip))
     assert names == sorted(names)
@@ -170,8 +177,13 @@ def test_kit_holds_exactly_the_allow_list(given_zip: Path, stub_zip: Path) -> No
 
 
 def test_kit_holds_no_solution_and_nothing_of_the_hidden_cases(given_zip: Path, stub_zip: Path) -> None:
-    hidden_files = [path.read_bytes() for path in HIDDEN.rglob("*") if path.is_file() and path.stat().st_size >= 64]
-    hidden_names = [path.name for path in HIDDEN.iterdir() if path.is_dir()]
+    hidden_files = [
+        path.read_bytes()
+        for suite in (HIDDEN, NOISE_HIDDEN)
+        for path in suite.rglob("*")
+        if path.is_file() and path.stat().st_size >= 64
+    ]
+    hidden_names = [path.name for suite in (HIDDEN, NOISE_HIDDEN) for path in suite.iterdir() if path.is_dir()]
     assert hidden_files and hidden_names
     for source, line in SOLUTION_LINES:
         assert line in source.read_text(encoding="utf-8"), f"pick another distinctive line of {source}"
@@ -237,6 +249,20 @@ def test_make_test_scores_the_stub_zero_and_the_reference_full_marks(
     assert reference.returncode == 0, reference.stderr
     assert re.search(rf"total\s+{FULL_MARKS}/{FULL_MARKS}\s+grade C", reference.stdout), reference.stdout
     assert all(re.search(rf"{case}\s+AC\s+10\s+1\s+11/11", reference.stdout) for case in PUBLIC)
+
+
+def test_make_test_noise_shows_the_level_for_a_kit_with_counting_mapping(
+    given_zip: Path, tmp_path: Path, kit_venv: Path
+) -> None:
+    kit = unzip(given_zip, tmp_path)
+    shutil.copyfile(REPO / "tests" / "solutions" / "counting_mapping.py", kit / "mapping_assignment" / "mapping.py")
+    counting = make(kit, "test-noise", "FEEDBACK=feedback", venv=kit_venv)
+    assert counting.returncode == 0, counting.stderr
+    full = 10 * len(NOISE_PUBLIC)
+    assert re.search(rf"noise total\s+{full}/{full}", counting.stdout), counting.stdout
+    assert all(re.search(rf"{case}\s+AC\s+0\.\d+\s+10/10", counting.stdout) for case in NOISE_PUBLIC)
+    assert not re.search(r"grade [CEF]\b", counting.stdout)  # the course's E/C cases are not graded here
+    assert (kit / "feedback" / "mapping_assignment" / NOISE_PUBLIC[0] / "noise_map_against_truth.png").is_file()
 
 
 def _method_lines(source: str, name: str) -> tuple[int, int]:
@@ -320,6 +346,10 @@ def test_readme_and_makefile_follow_the_variant(given_zip: Path, stub_zip: Path)
         for colour in COLOURS.values():
             assert f"({colour[0]}, {colour[1]}, {colour[2]})" in readme
         assert "FEEDBACK" in readme and "map_difference.png" in readme and "submit only that file" in readme
+        for colour in (FALSE_OCCUPIED_COLOUR, MISSED_WALL_COLOUR, TRAIL_COLOUR):
+            assert f"({colour[0]}, {colour[1]}, {colour[2]})" in readme
+        assert "make test-noise" in readme and all(f"| `{case}` |" in readme for case in NOISE_PUBLIC)
+        assert "--suite noise --testcases testcases" in makefile
         assert "--suite public --testcases testcases" in makefile and "-m venv" in makefile
         assert "rosbags" not in files[f"{KIT}/requirements.txt"].decode("utf-8")
     assert "## Raytrace" not in given[f"{KIT}/README.md"].decode("utf-8")
@@ -396,6 +426,21 @@ def test_build_names_the_import_of_a_missing_module(tmp_path: Path) -> None:
     finished = build("--repo", repo, "--out", tmp_path / "kit.zip")
     assert finished.returncode == 1
     assert re.search(r"grader/\w+\.py:\d+: imports grader\.verdict, and there is no such module", finished.stderr)
+
+
+def test_leak_check_refuses_a_loop_in_any_method_of_counting_mapping() -> None:
+    from student_kit.leak_check import unsolved_problems
+
+    source = STUB.read_text(encoding="utf-8")
+    assert "class CountingMapping(Mapping):" in source
+    assert unsolved_problems(source, "mapping.py", ("update_map", "inflate_map")) == []
+    kept = "        # Until then: the map of Mapping, which trusts every reading.\n"
+    solved = source.replace(kept, "        for beam in scan.ranges:\n            self.counts = beam\n")
+    line = source.splitlines().index(kept.rstrip("\n")) + 1
+    assert unsolved_problems(solved, "mapping.py", ("update_map", "inflate_map")) == [
+        f"mapping.py:{line}: CountingMapping.update_map holds a loop or a comprehension; "
+        "the kit must ship the unsolved stub"
+    ]
 
 
 def test_student_kit_doctests_pass() -> None:

@@ -12,7 +12,7 @@ MAPPING ?= mapping_assignment/mapping.py
 # make test FEEDBACK=feedback: pictures of every failing case in feedback/
 FEEDBACK ?=
 
-.PHONY: setup run test clean
+.PHONY: setup run test test-noise clean
 
 setup:
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -30,6 +30,10 @@ test: setup
 @@if raytrace=stub
 	$(PY) -m mapping_assignment.raytrace_check --mapping $(MAPPING)
 @@end
+
+# The noise level (optional): your CountingMapping on the noisy public cases, scored against their truth.
+test-noise: setup
+	$(PY) -m grader grade $(MAPPING) --suite noise --testcases testcases $(if $(FEEDBACK),--feedback $(FEEDBACK))
 
 clean:
 	rm -rf .venv maps feedback
