@@ -85,6 +85,7 @@ RUN_HERE = [
     "make run BAG=1 SAVE_MAP=1",
     ".venv/bin/python -m mapping_assignment testcases/public/square_room --bag run.bag",
     '.venv/bin/python -m scripts.simulate lab.yaml --waypoints="0,0 1,0.5" -o lab.txt',
+    ".venv/bin/python -m grader grade mapping_assignment/mapping.py --suite noise --feedback feedback",
 ]
 # Commands for a machine with ROS 2, which this one cannot run: each opens the file named here, which
 # test_readme_make_run_writes_the_files_ros_opens checks that `make run BAG=1 SAVE_MAP=1` writes.
@@ -160,3 +161,14 @@ def test_readme_simulate_in_a_map_server_map(tmp_path):
     finished = run(RUN_HERE[9], cwd=tmp_path)
     assert finished.returncode == 0, finished.stderr
     assert len((tmp_path / "lab.txt").read_text(encoding="utf-8").splitlines()) > 10
+
+
+def test_readme_noise_level_grades_the_stubs_counting_mapping(tmp_path):
+    command = RUN_HERE[10].replace("--feedback feedback", f"--feedback {tmp_path / 'feedback'}")
+    finished = run(command)
+    assert finished.returncode == 0, finished.stderr
+    assert "noise level (an extension: not part of the total or the grade)" in finished.stdout
+    assert re.search(r"noise total\s+0/60", finished.stdout), finished.stdout
+    assert "grade F" not in finished.stdout  # no E/C table: no course case was graded
+    picture = tmp_path / "feedback" / "mapping_assignment" / "person_in_the_hall" / "noise_map_against_truth.png"
+    assert picture.is_file() and "precision" in finished.stdout
