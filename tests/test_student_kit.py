@@ -251,17 +251,18 @@ def test_make_test_scores_the_stub_zero_and_the_reference_full_marks(
     assert all(re.search(rf"{case}\s+AC\s+10\s+1\s+11/11", reference.stdout) for case in PUBLIC)
 
 
-def test_make_test_noise_shows_the_level_for_a_kit_with_counting_mapping(
+def test_make_test_noise_shows_the_level_for_the_kits_counting_mapping(
     given_zip: Path, tmp_path: Path, kit_venv: Path
 ) -> None:
+    # The stub's CountingMapping hands every scan to the stub's Mapping: quick runs, nothing mapped, 0 points
+    # (the counting solution's full points are tests/test_grader_noise.py's).
     kit = unzip(given_zip, tmp_path)
-    shutil.copyfile(REPO / "tests" / "solutions" / "counting_mapping.py", kit / "mapping_assignment" / "mapping.py")
-    counting = make(kit, "test-noise", "FEEDBACK=feedback", venv=kit_venv)
-    assert counting.returncode == 0, counting.stderr
-    full = 10 * len(NOISE_PUBLIC)
-    assert re.search(rf"noise total\s+{full}/{full}", counting.stdout), counting.stdout
-    assert all(re.search(rf"{case}\s+AC\s+0\.\d+\s+10/10", counting.stdout) for case in NOISE_PUBLIC)
-    assert not re.search(r"grade [CEF]\b", counting.stdout)  # the course's E/C cases are not graded here
+    stub = make(kit, "test-noise", "FEEDBACK=feedback", venv=kit_venv)
+    assert stub.returncode == 0, stub.stderr
+    assert re.search(rf"noise total\s+0/{10 * len(NOISE_PUBLIC)}", stub.stdout), stub.stdout
+    assert all(re.search(rf"{case}\s+WA\s+0\.0+\s+0/10", stub.stdout) for case in NOISE_PUBLIC), stub.stdout
+    assert "count the hits and misses of every cell" in stub.stdout
+    assert not re.search(r"grade [CEF]\b", stub.stdout)  # the course's E/C cases are not graded here
     assert (kit / "feedback" / "mapping_assignment" / NOISE_PUBLIC[0] / "noise_map_against_truth.png").is_file()
 
 
