@@ -313,7 +313,7 @@ def _overhead_notes(overhead: GraderOverhead | None) -> list[str]:
         "  Everything outside the two methods is the kit's:",
         "  interpreter start, reading the stages and computing their expected maps with the vectorized reference",
         "  (the stages are bare logs; the grader computes their maps on a background thread while the runs go on),",
-        "  the children's start (each child after the first is started ahead, while the run before it goes on),",
+        "  the children's start,",
         "  the runner's messages, the per-scan change lists and update checks, the map comparisons and the report.",
         "  Two clock reads per call are the wrapper's cost.",
         f"  Medians: total {total:.2f} s, inside {inside:.2f} s; the sandboxed runs' wall time {sandbox:.2f} s",
