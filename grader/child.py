@@ -15,6 +15,13 @@ After every scan it sends what the scan changed and the update it returned
 reports); at the end, the inflated map. It never scores anything and never
 sees an expected output: a submission that takes over the process can only
 report a map it could have built itself.
+
+Told to stop (``SIGUSR1``, from the grader's watch on one scan's time,
+``grader.scan_watch``; or ``SIGXCPU``, from its own CPU limit), it sends
+where the submission's code is, its frames only (a stop frame), and exits.
+A frame half written when the signal comes is finished first. The stop
+frame earns nothing: the grader judges the run by its own measures, and a
+submission that replaces the handler is stopped all the same.
 """
 
 from __future__ import annotations
@@ -23,15 +30,24 @@ import base64
 import importlib
 import json
 import os
+import signal
 import sys
 import traceback
-from functools import partial
 from pathlib import Path
+from types import FrameType
 from typing import Any
 
 from mapping_assignment.case import Case, MapParams
 from mapping_assignment.course_log import parse_log_text
-from mapping_assignment.run_facts import encode_done, encode_fail, encode_hello, encode_phase
+from mapping_assignment.run_facts import (
+    FIRST_SCAN_PHASE,
+    StackEntry,
+    encode_done,
+    encode_fail,
+    encode_hello,
+    encode_phase,
+    encode_stop,
+)
 from mapping_assignment.runner import new_grid_map, run_case
 from mapping_assignment.scan_report import ScanReporter, WrongMapError, read_inflated
 from mapping_assignment.submission import SubmissionError, load_submission, make_mapping, student_traceback
@@ -44,10 +60,77 @@ __all__ = ["main"]
 MAX_SETTINGS_BYTES = 64 * 1024**2
 
 
+STOP_SIGNALS = (signal.SIGUSR1, signal.SIGXCPU)
+
+
 def send(channel: int, frame: bytes) -> None:
     view = memoryview(frame)
     while view:
         view = view[os.write(channel, view) :]
+
+
+class Channel:
+    """The report pipe, on which a stop frame waits for the frame being written, if any, to be whole."""
+
+    def __init__(self, fd: int) -> None:
+        self.fd = fd
+        self.busy = False
+        self.stopping = False
+        self.stop_frame: bytes | None = None
+
+    def send(self, frame: bytes) -> None:
+        self.busy = True
+        try:
+            send(self.fd, frame)
+        finally:
+            self.busy = False
+        if self.stop_frame is not None:
+            self._stop()
+
+    def send_last(self, frame: bytes) -> None:
+        """Send the run's last frame (done or fail): a stop that comes from now on is too late to say anything."""
+        self.stopping = True
+        self.send(frame)
+
+    def stop(self, frame: bytes) -> None:
+        """Send ``frame`` as the run's last and exit, now or, in the middle of a frame, once it is whole."""
+        if self.stopping:
+            return
+        self.stopping = True
+        self.stop_frame = frame
+        if not self.busy:
+            self._stop()
+
+    def _stop(self) -> None:
+        frame, self.stop_frame = self.stop_frame, None
+        if frame is not None:
+            send(self.fd, frame)
+        os._exit(0)
+
+
+def student_stack(frame: FrameType | None, workdir: Path) -> list[StackEntry]:
+    """The frames of ``frame``'s stack in the submission's files (those in ``workdir``), innermost last."""
+    folder = os.path.realpath(workdir)
+    entries = []
+    for summary in traceback.extract_stack(frame):
+        # Not "<string>" and the like, which a relative path would put in the submission's folder.
+        if os.path.isabs(summary.filename) and os.path.dirname(os.path.realpath(summary.filename)) == folder:
+            entries.append(
+                StackEntry(summary.filename, summary.lineno or 0, summary.name, (summary.line or "").strip())
+            )
+    return entries
+
+
+def _stop_on_signals(channel: Channel, reporter: ScanReporter, workdir: Path) -> None:
+    def stop(number: int, frame: FrameType | None) -> None:
+        try:
+            report = encode_stop(reporter.phase, student_stack(frame, workdir))
+        except BaseException:
+            report = encode_stop(reporter.phase, [])
+        channel.stop(report)
+
+    for number in STOP_SIGNALS:
+        signal.signal(number, stop)
 
 
 def _write_files(settings: dict[str, Any]) -> Path:
@@ -97,22 +180,24 @@ def _preload() -> None:
             pass
 
 
-def _run(settings: dict[str, Any], channel: int) -> int:
+def _run(settings: dict[str, Any], fd: int) -> int:
     case = _case(settings)
     workdir, isolation = _isolate(settings)
     start = _cpu_seconds()
-    send(channel, encode_hello(settings["nonce"], len(case.records), str(workdir), start, isolation))
+    channel = Channel(fd)
+    channel.send(encode_hello(settings["nonce"], len(case.records), str(workdir), start, isolation))
     memory_frame = encode_fail("memory", "running the submission", "MemoryError")
     path = workdir / settings["submission"]
-    reporter = ScanReporter(partial(send, channel), new_grid_map(case.params).cells())
+    reporter = ScanReporter(channel.send, new_grid_map(case.params).cells())
+    _stop_on_signals(channel, reporter, workdir)
     sys.path.insert(0, str(workdir))
     try:
         module = load_submission(path)
         reporter.phase = "creating Mapping(...)"
-        send(channel, encode_phase(reporter.phase))
+        channel.send(encode_phase(reporter.phase))
         mapping = make_mapping(module, case.params.radius)
-        reporter.phase = "update_map on scan 0"
-        send(channel, encode_phase(reporter.phase))
+        reporter.phase = FIRST_SCAN_PHASE
+        channel.send(encode_phase(reporter.phase))
         result = run_case(mapping, case, path, on_scan=reporter)
         reporter.phase = "reading the maps"
         inflated, error = read_inflated(result.inflated, reporter.case_shape)
@@ -120,7 +205,7 @@ def _run(settings: dict[str, Any], channel: int) -> int:
             settings["nonce"], result.scans, result.update_seconds, result.inflate_seconds, inflated, error
         )
     except MemoryError:
-        send(channel, memory_frame)
+        channel.send_last(memory_frame)
         return 0
     except SubmissionError as error:
         kind = "memory" if isinstance(error.__context__, MemoryError) else "error"
@@ -132,7 +217,7 @@ def _run(settings: dict[str, Any], channel: int) -> int:
         frame = encode_fail("exit", reporter.phase, details)
     except BaseException as error:
         frame = encode_fail("error", reporter.phase, student_traceback(error, path))
-    send(channel, frame)
+    channel.send_last(frame)
     return 0
 
 

@@ -26,8 +26,10 @@ import json
 
 __all__ = [
     "AS_LIMIT_BYTES",
+    "COURSE_HIDDEN_CASES",
     "CPU_FACTOR",
     "CPU_FLOOR_S",
+    "CPU_LIMIT_MARGIN_S",
     "C_POINTS",
     "E_POINTS",
     "FAIL_GRADE",
@@ -42,6 +44,9 @@ __all__ = [
     "NPROC_LIMIT",
     "OUTPUT_KEPT_BYTES",
     "OUTPUT_KILL_BYTES",
+    "OUTPUT_LINES_SHOWN",
+    "OUTPUT_LINE_CHARS",
+    "OUTPUT_TAIL_LINES",
     "POINTS_PER_CASE",
     "PRELOADED_MODULES",
     "PRIVATE_TMP_DIRS",
@@ -50,10 +55,15 @@ __all__ = [
     "RUN_MEMORY_BYTES",
     "RUN_PIDS",
     "SANDBOX_UID_RANGE",
+    "SCAN_ANSWER_WAIT_S",
+    "SCAN_CHECK_EVERY_S",
+    "SCAN_FACTOR",
+    "SCAN_FLOOR_S",
     "SUBMISSION_MAX_BYTES",
     "WALL_FACTOR",
     "WALL_SLACK_S",
     "default_cpu_limit",
+    "default_scan_limit",
     "default_wall_limit",
     "fingerprint",
     "grade_for",
@@ -75,7 +85,16 @@ FAIL_GRADE = "F"
 # verdict and points only, unless the grader is run with --reveal-hidden.
 HIDDEN_SUITES: tuple[str, ...] = ("hidden",)
 REVEAL_HIDDEN_DETAILS = False
+# How many hidden cases the course grades: the student kit has none of them, yet its total says how many
+# there are ("public cases: 44/44; the course grades 8 cases, 4 of them hidden"). A test checks it against
+# testcases/hidden.
+COURSE_HIDDEN_CASES = 4
 FIRST_CELLS_SHOWN = 5  # coordinates listed when cells differ
+# What a run printed: all of it when it is at most OUTPUT_LINES_SHOWN lines (and kept whole), else how
+# many lines it printed and the last OUTPUT_TAIL_LINES, each cut to OUTPUT_LINE_CHARS characters.
+OUTPUT_LINES_SHOWN = 40
+OUTPUT_TAIL_LINES = 20
+OUTPUT_LINE_CHARS = 240
 
 # --- limits of one run of a submission on one case --------------------------
 
@@ -86,15 +105,31 @@ FIRST_CELLS_SHOWN = 5  # coordinates listed when cells differ
 REFERENCE_SECONDS_PER_SCAN = 0.015
 CPU_FACTOR = 10.0
 CPU_FLOOR_S = 10.0
+# The grader stops a run at its CPU limit itself, measured as the run's
+# resource usage reports it, so the time shown is never below the limit
+# quoted; the kernel's limit (RLIMIT_CPU) is set this much above it, behind.
+CPU_LIMIT_MARGIN_S = 1.0
 # Wall seconds: the CPU limit times WALL_FACTOR plus WALL_SLACK_S, so a
 # submission that sleeps or waits is stopped too.
 WALL_FACTOR = 2.0
 WALL_SLACK_S = 5.0
+# One scan: a scan that runs SCAN_FACTOR times longer than the reference's
+# scan, and never less than SCAN_FLOOR_S CPU seconds, is runaway code (an
+# endless loop): the grader asks the run where its code is, waits up to
+# SCAN_ANSWER_WAIT_S for the answer, and stops it. It looks every
+# SCAN_CHECK_EVERY_S seconds. The wall time of one scan is limited as the
+# case's is (WALL_FACTOR, WALL_SLACK_S). Students' make test uses it;
+# staff grading (make grade, Gradescope) keeps the course's rule, the CPU
+# limit of the whole case, alone.
+SCAN_FACTOR = 100.0
+SCAN_FLOOR_S = 2.0
+SCAN_ANSWER_WAIT_S = 1.0
+SCAN_CHECK_EVERY_S = 0.1
 AS_LIMIT_BYTES = 2 * 1024**3  # address space (RLIMIT_AS)
 FILE_SIZE_LIMIT_BYTES = 16 * 1024**2  # largest file it may write (RLIMIT_FSIZE)
 NPROC_LIMIT = 16  # processes and threads of the sandbox user (RLIMIT_NPROC)
 NOFILE_LIMIT = 256  # open files (RLIMIT_NOFILE)
-OUTPUT_KEPT_BYTES = 16 * 1024  # of the submission's stdout and stderr, shown in feedback
+OUTPUT_KEPT_BYTES = 16 * 1024  # the first and the last of the submission's stdout and stderr, kept for feedback
 OUTPUT_KILL_BYTES = 16 * 1024**2  # more output than this stops the run
 SUBMISSION_MAX_BYTES = 4 * 1024**2  # the Python files of one submission, together
 
@@ -179,6 +214,15 @@ def default_cpu_limit(scans: int) -> float:
     (10.0, 90.0)
     """
     return max(CPU_FLOOR_S, round(CPU_FACTOR * REFERENCE_SECONDS_PER_SCAN * scans, 3))
+
+
+def default_scan_limit() -> float:
+    """CPU seconds one scan may use before the grader stops it as runaway code (when it watches scans).
+
+    >>> default_scan_limit()
+    2.0
+    """
+    return max(SCAN_FLOOR_S, round(SCAN_FACTOR * REFERENCE_SECONDS_PER_SCAN, 3))
 
 
 def default_wall_limit(cpu_limit: float) -> float:

@@ -3,11 +3,15 @@
 The child sets the CPU, memory, file-size, process and file limits on
 itself (``grader.child_limits``, from the settings the sandbox sends it);
 the grader's side enforces the wall time and the amount of output
-(``grader.monitor``). A CPU or wall limit of None scales with the case's
-number of scans (``grader.config``).
+(``grader.monitor``), and, when ``scan_s`` is set, the time of each scan
+(``grader.scan_watch``). A CPU or wall limit of None scales with the case's
+number of scans (``grader.config``); a ``scan_s`` of None watches no scan,
+as the course's rules do.
 
 >>> Limits(cpu_s=2.0).cpu_for(500), Limits(cpu_s=2.0, wall_s=9.0).wall_for(500)
 (2.0, 9.0)
+>>> Limits(scan_s=2.0).scan_wall(), Limits().scan_wall()
+(9.0, None)
 """
 
 from __future__ import annotations
@@ -30,9 +34,14 @@ class Limits(NamedTuple):
     nofile: int = config.NOFILE_LIMIT
     output_kept: int = config.OUTPUT_KEPT_BYTES
     output_kill: int = config.OUTPUT_KILL_BYTES
+    scan_s: float | None = None  # CPU seconds of one scan; None: only the whole case is limited
 
     def cpu_for(self, scans: int) -> float:
         return self.cpu_s if self.cpu_s is not None else config.default_cpu_limit(scans)
 
     def wall_for(self, scans: int) -> float:
         return self.wall_s if self.wall_s is not None else config.default_wall_limit(self.cpu_for(scans))
+
+    def scan_wall(self) -> float | None:
+        """Wall seconds of one scan, from its CPU limit as the case's wall limit comes from the case's."""
+        return config.default_wall_limit(self.scan_s) if self.scan_s is not None else None

@@ -3,14 +3,21 @@
 ``Monitor.loop`` reads the private channel and the output pipe until both
 close, handing each frame to the report's state machine
 (``grader.protocol``) and so each scan frame to the scorer as it arrives;
-it kills the run at the wall-time limit, on too much output, on a malformed
-report, when the grader is interrupted and as soon as the last frame is in.
+it kills the run at the wall-time limit, at the CPU-time limit and when one
+scan overran its own limit (``grader.scan_watch``: after asking the run
+where its code is), on too much output, on a malformed report, when the
+grader is interrupted and as soon as the last frame is in.
 ``Monitor.conclude`` turns what it saw (the frames, the exit status, the
 kernel's resource usage) into a ``SandboxRun`` with a ``RunStatus``.
 
+A stop frame (where the submission's code was) is believed only as words
+for its author: the run is a TLE when the grader's watch asked for it or
+the kernel's count of its CPU time reached the limit, and a corrupted
+report otherwise; it earns no point either way.
+
 >>> [status.value for status in RunStatus]  # doctest: +NORMALIZE_WHITESPACE
-['done', 'failed', 'tle_cpu', 'tle_wall', 'flood', 'bad_report', 'exited', 'signalled', 'sandbox_error',
- 'cancelled']
+['done', 'failed', 'tle_cpu', 'tle_wall', 'tle_scan', 'flood', 'bad_report', 'exited', 'signalled',
+ 'sandbox_error', 'cancelled']
 """
 
 from __future__ import annotations
@@ -26,10 +33,12 @@ from collections.abc import Callable
 from enum import Enum
 from typing import NamedTuple
 
-from mapping_assignment.run_facts import ChannelError, DoneFrame, FailFrame, FrameReader, HelloFrame
+from mapping_assignment.run_facts import ChannelError, DoneFrame, FailFrame, FrameReader, HelloFrame, StopFrame
 
+from .captured_output import CapturedOutput
 from .limits import Limits
 from .protocol import Collector
+from .scan_watch import Overrun, RunWatch
 
 __all__ = ["Monitor", "RunStatus", "SandboxRun"]
 
@@ -43,6 +52,7 @@ class RunStatus(str, Enum):
     FAILED = "failed"  # the child reported the submission's error (a fail frame)
     TLE_CPU = "tle_cpu"
     TLE_WALL = "tle_wall"
+    TLE_SCAN = "tle_scan"  # one scan overran its own limit (``grader.scan_watch``)
     FLOOD = "flood"  # too much output
     BAD_REPORT = "bad_report"  # the private channel broke the protocol
     EXITED = "exited"  # ended without a last frame, by an exit code
@@ -70,6 +80,9 @@ class SandboxRun(NamedTuple):
     wall_limit_s: float
     isolation: dict[str, object] | None = None  # what held for this run (``grader.sandbox.isolation_record``)
     memory_limit_hit: bool = False  # the run's cgroup met its memory limit
+    output_summary: str = ""  # what a student reads of the output (``CapturedOutput.summary``)
+    stop: StopFrame | None = None  # where the submission's code was when it was stopped, by its own account
+    overrun: Overrun | None = None  # what the grader's watch stopped the run for
 
 
 class Monitor:
@@ -84,6 +97,7 @@ class Monitor:
         max_cells: int,
         kill: Callable[[], None],
         signal_in_exit_code: bool = False,
+        watch: RunWatch | None = None,
     ) -> None:
         self.kill_everything = kill
         # bubblewrap exits with 128 + N when the process it ran died of signal N.
@@ -93,8 +107,8 @@ class Monitor:
         self.collector = collector
         self.limits = limits
         self.reader = FrameReader(max_cells)
-        self.output = bytearray()
-        self.output_bytes = 0
+        self.output = CapturedOutput(limits.output_kept)
+        self.watch = watch
         self.killed_for: RunStatus | None = None
         self.bad_report = ""
         self.exit_status: int | None = None
@@ -151,6 +165,8 @@ class Monitor:
                     self._stop(RunStatus.CANCELLED)
                     drain_until = now + 2.0
                 timeout = 0.5 if pidfd is not None else 0.05
+                if self.watch is not None:
+                    timeout = min(timeout, self.watch.timeout)
                 for key, _ in selector.select(timeout):
                     if key.data == "exit":
                         selector.unregister(key.fd)
@@ -165,6 +181,15 @@ class Monitor:
                         self._take_report(chunk)
                     else:
                         self._take_output(chunk)
+                if self.watch is not None and self.killed_for is None and not self.collector.ended:
+                    now = time.monotonic()
+                    if self.collector.hello is not None:
+                        self.watch.cpu_start_s = self.collector.hello.cpu_start_s
+                    self.watch.follow(self.collector.running_scan, now)
+                    if self.watch.check(now):
+                        overrun = self.watch.overrun
+                        self._stop(RunStatus.TLE_CPU if overrun and overrun.by == "case_cpu" else RunStatus.TLE_SCAN)
+                        drain_until = now + 2.0
                 if drain_until is None and self._reap_if_exited():
                     # Whatever it forked may hold the pipes open: end it all, then read what is left.
                     self.kill_everything()
@@ -184,16 +209,13 @@ class Monitor:
             self.bad_report = str(error)
             self._stop(RunStatus.BAD_REPORT)
             return
-        if self.collector.done is not None or self.collector.fail is not None:
+        if self.collector.ended:
             # The last frame is in: nothing the process does from now on counts.
             self.kill_everything()
 
     def _take_output(self, chunk: bytes) -> None:
-        room = self.limits.output_kept - len(self.output)
-        if room > 0:
-            self.output += chunk[:room]
-        self.output_bytes += len(chunk)
-        if self.output_bytes > self.limits.output_kill:
+        self.output.take(chunk)
+        if self.output.bytes > self.limits.output_kill:
             self._stop(RunStatus.FLOOD)
 
     def conclude(self, cpu_limit: float, wall_limit: float, wall: float) -> SandboxRun:
@@ -205,9 +227,9 @@ class Monitor:
             code = -(code - 128)
         collector = self.collector
         status, phase, details = self._classify(code, cpu, cpu_limit, wall_limit)
-        output = self.output.decode("utf-8", errors="replace")
-        if self.output_bytes > len(self.output):
-            output += f"\n... ({self.output_bytes - len(self.output)} more bytes of output not kept)"
+        overrun = self.watch.overrun if self.watch is not None else None
+        if status not in (RunStatus.TLE_SCAN, RunStatus.TLE_CPU):
+            overrun = None
         return SandboxRun(
             status,
             phase,
@@ -219,11 +241,14 @@ class Monitor:
             round(cpu, 3),
             round(wall, 3),
             max_rss,
-            output,
-            self.output_bytes,
+            self.output.head_text(),
+            self.output.bytes,
             code,
             cpu_limit,
             wall_limit,
+            output_summary=self.output.summary(),
+            stop=collector.stop,
+            overrun=overrun,
         )
 
     def _classify(
@@ -243,6 +268,11 @@ class Monitor:
                 phase,
                 f"printed more than {self.limits.output_kill / 2**20:g} MiB of output; stopped",
             )
+        overrun = self.watch.overrun if self.watch is not None else None
+        if overrun is not None and overrun.by == "case_cpu":
+            return RunStatus.TLE_CPU, phase, self._cpu_text(cpu_limit)
+        if overrun is not None:
+            return RunStatus.TLE_SCAN, f"update_map on scan {overrun.scan}", self._overrun_text(overrun)
         if self.bad_report:
             return (
                 RunStatus.BAD_REPORT,
@@ -257,10 +287,18 @@ class Monitor:
                 return RunStatus.SANDBOX_ERROR, fail.phase, fail.details
             return RunStatus.FAILED, fail.phase, fail.details
         start = collector.hello.cpu_start_s if collector.hello is not None else 0.0
+        if collector.stop is not None:
+            if cpu >= start + cpu_limit - 0.05:
+                return RunStatus.TLE_CPU, phase, self._cpu_text(cpu_limit)
+            return (
+                RunStatus.BAD_REPORT,
+                phase,
+                "the report on the grader's private channel says the run was stopped, but nothing stopped it",
+            )
         if code is not None and code < 0:
             number = -code
             if number == signal.SIGXCPU or (number == signal.SIGKILL and cpu >= start + cpu_limit - 0.05):
-                return RunStatus.TLE_CPU, phase, f"used more than {cpu_limit:g} s of CPU time"
+                return RunStatus.TLE_CPU, phase, self._cpu_text(cpu_limit)
             try:
                 name = signal.Signals(number).name
             except ValueError:
@@ -279,3 +317,12 @@ class Monitor:
                 f"the sandbox exited with code {code} before it started the submission",
             )
         return RunStatus.EXITED, phase, f"the process exited with code {code} ({phase})"
+
+    def _cpu_text(self, cpu_limit: float) -> str:
+        return f"used more than {cpu_limit:g} s of CPU time"
+
+    def _overrun_text(self, overrun: Overrun) -> str:
+        assert self.watch is not None
+        if overrun.by == "scan_cpu":
+            return f"this one scan used more than {self.watch.scan_cpu_s:g} s of CPU time"
+        return f"this one scan ran for more than {self.watch.scan_wall_s:g} s of wall time"

@@ -29,7 +29,9 @@ bytes, shown as output and never parsed. CPU time, address space, file
 size, processes and open files are limited inside the child, the whole
 run's memory and processes by a cgroup where the grader can make one
 (``grader.cgroup``; otherwise a run holds at most nproc x address space),
-wall time and the amount of output by ``grader.monitor``.
+wall time and the amount of output by ``grader.monitor``, the CPU time
+again, and that of one scan, by ``grader.scan_watch`` (the kernel's CPU
+limit is a second above the grader's, behind it).
 
 Scores come from the grader's own checks of raw facts, never from
 anything printed: a report counts only as ``hello`` (sent before the
@@ -72,6 +74,7 @@ from .jail import JAIL_KIT, JAIL_SITE, JAIL_UID, JAIL_WORKDIR, SandboxMode, jail
 from .limits import Limits
 from .monitor import Monitor, SandboxRun
 from .protocol import Collector
+from .scan_watch import RunWatch
 
 __all__ = [
     "PACKAGE_ROOT",
@@ -460,7 +463,8 @@ def run_in_sandbox(
             "uid": child.drop_to,
             "gid": child.drop_to,
             "shared_user": mode is SandboxMode.UNSANDBOXED,
-            "cpu_s": cpu_limit,
+            # The kernel's limit stands behind the grader's watch, which stops the run at cpu_limit itself.
+            "cpu_s": cpu_limit + config.CPU_LIMIT_MARGIN_S,
             "as_bytes": limits.as_bytes,
             "fsize_bytes": limits.fsize_bytes,
             "nproc": limits.nproc,
@@ -471,6 +475,9 @@ def run_in_sandbox(
         raise
     process = child.process
     started = time.monotonic()
+    # The process that runs the submission: in the jail its first process, else the child itself.
+    submission_pid = child.jail_pid if child.jail_pid is not None else process.pid
+    run_watch = RunWatch(submission_pid, cpu_limit, limits.scan_s, limits.scan_wall())
     watch = Monitor(
         process,
         child.report,
@@ -479,6 +486,7 @@ def run_in_sandbox(
         4 * cells + 1024,
         lambda: _end(child),
         signal_in_exit_code=mode is SandboxMode.BUBBLEWRAP,
+        watch=run_watch,
     )
     try:
         assert process.stdin is not None

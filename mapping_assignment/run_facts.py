@@ -26,7 +26,12 @@ stream is a sequence of frames, each one line of JSON (an object, at most
 ``fail``   ``{"t": "fail", "kind": "error"|"memory"|"exit"|"sandbox",
     "phase", "details"}``.
 ``phase``  ``{"t": "phase", "phase": text}``: the child moved on (imported the
-    submission, built ``Mapping``), so a later silent exit can say where.
+    submission, built ``Mapping``, ``FIRST_SCAN_PHASE``: began the scans), so
+    a later silent exit can say where.
+``stop``   ``{"t": "stop", "phase": text, "stack": [[file, line, function,
+    code], ...]}``: where the submission's code was when the run was told to
+    stop (its judge asked, or its CPU limit came), its own frames only, the
+    innermost last (at most ``MAX_STACK``). The run sends nothing after it.
 
 Cells are row-major from (0, 0), i.e. ``cells[y, x]`` flattened. JSON,
 never pickle: nothing a run sends can run code in its judge.
@@ -55,9 +60,11 @@ from typing import Any, NamedTuple
 import numpy as np
 
 __all__ = [
+    "FIRST_SCAN_PHASE",
     "MAX_DEPTH",
     "MAX_HEADER_BYTES",
     "MAX_INT_DIGITS",
+    "MAX_STACK",
     "ChannelError",
     "DoneFrame",
     "FailFrame",
@@ -66,12 +73,15 @@ __all__ = [
     "HelloFrame",
     "PhaseFrame",
     "ScanFrame",
+    "StackEntry",
+    "StopFrame",
     "UpdateFacts",
     "encode_done",
     "encode_fail",
     "encode_hello",
     "encode_phase",
     "encode_scan",
+    "encode_stop",
 ]
 
 MAX_HEADER_BYTES = 64 * 1024
@@ -81,6 +91,9 @@ _MAX_FLOAT_CHARS = 40  # a float literal longer than this is no timing the child
 _SHOWN = 60  # characters of a hostile value quoted in a ChannelError
 MAX_TEXT = 16 * 1024  # characters of a traceback or error kept in a frame
 FAIL_KINDS = ("error", "memory", "exit", "sandbox")
+FIRST_SCAN_PHASE = "update_map on scan 0"  # the phase frame sent as the scans begin
+MAX_STACK = 12  # frames of a stop report
+_MAX_STACK_TEXT = 400  # characters of a stop report's file name, function or line of code
 _INDEX = np.dtype("<i4")
 
 
@@ -137,7 +150,21 @@ class PhaseFrame(NamedTuple):
     phase: str
 
 
-Frame = HelloFrame | ScanFrame | DoneFrame | FailFrame | PhaseFrame
+class StackEntry(NamedTuple):
+    """One frame of the submission's code: where it was when the run was stopped."""
+
+    file: str
+    line: int
+    function: str
+    code: str  # the source line, stripped ("" when it could not be read)
+
+
+class StopFrame(NamedTuple):
+    phase: str  # the run's phase by its own account
+    stack: tuple[StackEntry, ...]  # the submission's frames, innermost last; empty when it was not in its code
+
+
+Frame = HelloFrame | ScanFrame | DoneFrame | FailFrame | PhaseFrame | StopFrame
 
 
 def _line(header: dict[str, Any]) -> bytes:
@@ -184,6 +211,21 @@ def encode_phase(phase: str) -> bytes:
 
 def encode_fail(kind: str, phase: str, details: str) -> bytes:
     return _line({"t": "fail", "kind": kind, "phase": _clip(phase), "details": _clip(details)})
+
+
+def encode_stop(phase: str, stack: list[StackEntry]) -> bytes:
+    """Where the submission was when told to stop; the innermost ``MAX_STACK`` frames of ``stack`` are kept.
+
+    >>> [frame] = FrameReader(max_cells=1).feed(encode_stop("update_map on scan 3", [StackEntry("m.py", 9, "f", "")]))
+    >>> frame.stack[0].line, frame.phase
+    (9, 'update_map on scan 3')
+    """
+
+    def cut(text: str) -> str:
+        return text if len(text) <= _MAX_STACK_TEXT else text[: _MAX_STACK_TEXT - 3] + "..."
+
+    entries = [[cut(file), line, cut(function), cut(code)] for file, line, function, code in stack[-MAX_STACK:]]
+    return _line({"t": "stop", "phase": _clip(phase), "stack": entries})
 
 
 def _show(value: Any) -> str:
@@ -342,7 +384,7 @@ class FrameReader:
             header = json.loads(text, parse_int=_parse_int, parse_float=_parse_float, parse_constant=_reject_constant)
         except (UnicodeDecodeError, json.JSONDecodeError) as error:
             raise ChannelError(f"a frame header is not JSON: {error}") from None
-        if not isinstance(header, dict) or header.get("t") not in ("hello", "scan", "done", "fail", "phase"):
+        if not isinstance(header, dict) or header.get("t") not in ("hello", "scan", "done", "fail", "phase", "stop"):
             raise ChannelError(f"a frame header has no known type: {line[:80]!r}")
         return header
 
@@ -394,6 +436,8 @@ class FrameReader:
         if kind == "phase":
             _keys(header, {"t", "phase"}, "phase frame")
             return PhaseFrame(_str(header, "phase", "phase frame"))
+        if kind == "stop":
+            return _build_stop(header)
         if kind == "fail":
             _keys(header, {"t", "kind", "phase", "details"}, "fail frame")
             fail_kind = _str(header, "kind", "fail frame")
@@ -434,6 +478,24 @@ class FrameReader:
         else:
             update = _update_facts(update_info, where, (height, width), self.max_cells)
         return ScanFrame(index, (height, width), full, changed, values, update)
+
+
+def _build_stop(header: dict[str, Any]) -> StopFrame:
+    where = "stop frame"
+    _keys(header, {"t", "phase", "stack"}, where)
+    stack = header.get("stack")
+    if not isinstance(stack, list) or len(stack) > MAX_STACK:
+        raise ChannelError(f"{where}: 'stack' must be a list of at most {MAX_STACK} frames")
+    entries = []
+    for entry in stack:
+        if not (isinstance(entry, list) and len(entry) == 4):
+            raise ChannelError(f"{where}: a frame must be [file, line, function, code], got {_show(entry)}")
+        file, line, function, code = entry
+        texts_ok = all(isinstance(text, str) and len(text) <= _MAX_STACK_TEXT for text in (file, function, code))
+        if not texts_ok or type(line) is not int or not 0 <= line <= 2**31:
+            raise ChannelError(f"{where}: a frame must be [file, line, function, code], got {_show(entry)}")
+        entries.append(StackEntry(file, line, function, code))
+    return StopFrame(_str(header, "phase", where), tuple(entries))
 
 
 def _update_facts(info: dict[str, Any], where: str, shape: tuple[int, int], max_cells: int) -> UpdateFacts:
