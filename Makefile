@@ -38,10 +38,11 @@ run: $(INSTALLED)
 test: $(INSTALLED)
 	$(PY) -m grader grade $(MAPPING) --suite public
 
-# Staff: grade one submission or a class on every case.
+# Staff: grade one submission or a class on every case, by the course's rule: the CPU limit of the whole
+# case, with no limit on one scan (make test stops a scan after a few seconds and says where its code was).
 grade: $(INSTALLED)
 	@if [ -z "$(SUB)" ]; then echo "make grade: give SUB=path/to/submission(s)"; exit 2; fi
-	$(PY) -m grader grade $(SUB) --suite all $(GRADE_FLAGS)
+	$(PY) -m grader grade $(SUB) --suite all --scan-limit 0 $(GRADE_FLAGS)
 
 # Regenerate testcases/ from the simulator and the reference (byte-identical on rerun).
 testcases: $(INSTALLED)

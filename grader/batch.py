@@ -2,7 +2,9 @@
 
 Runs go to a pool of ``jobs`` threads, each of which waits on one sandboxed
 child, in submission order, so whole submissions finish early; the next
-``jobs`` children are started ahead (``grader.child_pool``). A broken
+``jobs`` children are started ahead (``grader.child_pool``). On a terminal
+a progress line says how many runs are graded and how far each running
+public case is, scan by scan (``Progress``); in a file or a CI log, nothing. A broken
 submission only ever produces its own verdicts. With ``out``, each
 submission's record is written atomically (``out/<student>.json``) as soon
 as its last case is graded; a rerun reuses a record whose ``key`` (a hash
@@ -15,8 +17,10 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shutil
 import sys
 import threading
+import time
 from collections.abc import Sequence
 from concurrent.futures import Future, ThreadPoolExecutor, as_completed
 from pathlib import Path
@@ -26,7 +30,7 @@ from mapping_assignment.atomic_write import write_text_atomically
 
 from . import config
 from .child_pool import ChildPool
-from .grading import GradeSettings, grade_case
+from .grading import GradeSettings, ScanProgress, grade_case
 from .report import file_name_for, read_record, record
 from .results import CaseResult, SubmissionResult
 from .sandbox import PACKAGE_ROOT
@@ -71,26 +75,67 @@ def secret_paths_for(
 
 
 class Progress:
-    """A progress line on a terminal (nothing when the stream is a file)."""
+    """A progress line on a terminal (nothing when the stream is a file): runs graded, and each run's scans.
 
-    def __init__(self, cases: int, submissions: int, stream: TextIO | None = None) -> None:
+    >>> import io
+    >>> class Terminal(io.StringIO):
+    ...     def isatty(self) -> bool:
+    ...         return True
+    >>> line = Progress(2, 1, Terminal(), interval_s=0.0)
+    >>> line.scans("square_room")(217, 508)
+    >>> line.stream.getvalue().split("\\r")[-1].rstrip("\\x1b[K")
+    'graded 0/2 runs, 0/1 submissions; square_room scan 217/508'
+    """
+
+    def __init__(self, cases: int, submissions: int, stream: TextIO | None = None, interval_s: float = 0.1) -> None:
         self.stream = stream if stream is not None else sys.stderr
         self.active = self.stream.isatty()
         self.cases, self.submissions = cases, submissions
         self.cases_done = self.submissions_done = 0
+        self.interval_s = interval_s
+        self.running: dict[str, tuple[int, int]] = {}  # run name: (scans reported, scans of the case)
+        self._lock = threading.Lock()
+        self._shown_at = 0.0
 
     def update(self, cases: int = 0, submissions: int = 0) -> None:
-        self.cases_done += cases
-        self.submissions_done += submissions
-        if self.active:
-            self.stream.write(
-                f"\rgraded {self.cases_done}/{self.cases} runs, {self.submissions_done}/{self.submissions} submissions"
-            )
-            self.stream.flush()
+        with self._lock:
+            self.cases_done += cases
+            self.submissions_done += submissions
+            self._show(force=True)
+
+    def scans(self, name: str) -> ScanProgress:
+        """What a run named ``name`` tells of its scans (it shows on the line until ``finished``)."""
+
+        def tell(done: int, total: int) -> None:
+            with self._lock:
+                self.running[name] = (done, total)
+                self._show(force=done == 0)
+
+        return tell
+
+    def finished(self, name: str) -> None:
+        with self._lock:
+            self.running.pop(name, None)
+
+    def _show(self, force: bool) -> None:
+        if not self.active:
+            return
+        now = time.monotonic()
+        if not force and now - self._shown_at < self.interval_s:
+            return
+        self._shown_at = now
+        text = f"graded {self.cases_done}/{self.cases} runs, {self.submissions_done}/{self.submissions} submissions"
+        running = ", ".join(f"{name} scan {done}/{total}" for name, (done, total) in self.running.items())
+        if running:
+            text += f"; {running}"
+        width = shutil.get_terminal_size((80, 24)).columns
+        # \r back to the line's start, then the text and an erase to the end of the line.
+        self.stream.write(f"\r{text[: max(10, width - 1)]}\x1b[K")
+        self.stream.flush()
 
     def clear(self) -> None:
         if self.active:
-            self.stream.write("\r" + " " * 60 + "\r")
+            self.stream.write("\r\x1b[K")
             self.stream.flush()
 
 
@@ -103,6 +148,25 @@ def _store(out: Path | None, result: SubmissionResult) -> None:
     if out is not None:
         text = json.dumps(record(result), indent=2) + "\n"
         write_text_atomically(out / f"{file_name_for(result.submission)}.json", text)
+
+
+def _run_name(submissions: Sequence[Submission], cases: Sequence[GradingCase], index: int, number: int) -> str:
+    case = cases[number].name
+    return case if len(submissions) == 1 else f"{submissions[index].name}/{case}"
+
+
+def _scan_progress(
+    progress: Progress,
+    submissions: Sequence[Submission],
+    cases: Sequence[GradingCase],
+    index: int,
+    number: int,
+    settings: GradeSettings,
+) -> ScanProgress | None:
+    """The progress of a run's scans, shown for a public case (a hidden one keeps its number of scans to itself)."""
+    if not progress.active or (cases[number].hidden and not settings.reveal_hidden):
+        return None
+    return progress.scans(_run_name(submissions, cases, index, number))
 
 
 def grade_class(
@@ -138,7 +202,15 @@ def grade_class(
         ThreadPoolExecutor(max_workers=max(1, jobs), thread_name_prefix="grade") as pool,
     ):
         futures: dict[Future[CaseResult], tuple[int, int]] = {
-            pool.submit(grade_case, submissions[index], cases[number], settings, cancel, children): (index, number)
+            pool.submit(
+                grade_case,
+                submissions[index],
+                cases[number],
+                settings,
+                cancel,
+                children,
+                _scan_progress(progress, submissions, cases, index, number, settings),
+            ): (index, number)
             for index in todo
             for number in range(len(cases))
         }
@@ -146,6 +218,7 @@ def grade_class(
             for future in as_completed(futures):
                 index, number = futures[future]
                 graded[index][number] = future.result()
+                progress.finished(_run_name(submissions, cases, index, number))
                 progress.update(cases=1)
                 if all(result is not None for result in graded[index]):
                     done = [result for result in graded[index] if result is not None]

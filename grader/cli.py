@@ -21,7 +21,7 @@ from mapping_assignment.atomic_write import write_text_atomically
 from . import config
 from .batch import grade_class, secret_paths_for
 from .cgroup import available_cores
-from .feedback import format_submission, format_summary_line, write_pictures, write_replays
+from .feedback import write_pictures, write_replays
 from .gradescope_results import failure_results, submission_results
 from .grading import GradeSettings
 from .jail import MODE_NAMES, MODE_VARIABLE, ModeChoice, SandboxMode, choose_mode, requested_mode
@@ -30,7 +30,8 @@ from .results import SubmissionResult
 from .sandbox import PACKAGE_ROOT, Limits, SandboxError, refuse_readable_secrets
 from .sandbox_check import run_sandbox_check
 from .submissions import SubmissionsError, find_submissions
-from .suite import SUITES, SuiteError, find_case_paths, find_reference_outputs, load_cases
+from .suite import SUITES, GradingCase, SuiteError, count_cases, find_case_paths, find_reference_outputs, load_cases
+from .table import CaseSelection, format_submission, format_summary_line
 
 __all__ = ["build_parser", "main"]
 
@@ -46,6 +47,13 @@ def _jobs(text: str) -> int:
     value = int(text)
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be at least 1, not {text}")
+    return value
+
+
+def _seconds_or_off(text: str) -> float:
+    value = float(text)
+    if not value >= 0:
+        raise argparse.ArgumentTypeError(f"must be 0 (off) or more, not {text}")
     return value
 
 
@@ -89,6 +97,14 @@ def build_parser() -> argparse.ArgumentParser:
     grade.add_argument("--cpu-limit", type=_positive, metavar="S", help="CPU seconds per case (default: by case size)")
     grade.add_argument(
         "--wall-limit", type=_positive, metavar="S", help="wall seconds per case (default: from the CPU limit)"
+    )
+    grade.add_argument(
+        "--scan-limit",
+        type=_seconds_or_off,
+        metavar="S",
+        default=config.default_scan_limit(),
+        help="CPU seconds of one scan before the run is stopped and told where its code was "
+        "(default: %(default)g, about 100 times the reference's; 0: off, as the course's rules; make grade: 0)",
     )
     grade.add_argument(
         "--memory-limit",
@@ -142,13 +158,30 @@ def _warn_if_exposed(results: list[SubmissionResult]) -> None:
             return
 
 
-def _report(args: argparse.Namespace, results: list[SubmissionResult]) -> None:
+def case_selection(args: argparse.Namespace, cases: list[GradingCase]) -> CaseSelection:
+    """Which of the course's cases ``cases`` are: the course's own (a grade), one suite of them, or a few given."""
+    testcases = _testcases(args.testcases)
+    public = count_cases(testcases / "public")
+    hidden = count_cases(testcases / "hidden") if (testcases / "hidden").is_dir() else config.COURSE_HIDDEN_CASES
+    graded_hidden = sum(case.hidden for case in cases)
+    if args.cases:
+        kind = "given"
+    elif graded_hidden and graded_hidden == len(cases):
+        kind = "hidden"
+    elif graded_hidden:
+        kind = "course"
+    else:
+        kind = "public"
+    return CaseSelection(kind, public + hidden, hidden)  # type: ignore[arg-type]
+
+
+def _report(args: argparse.Namespace, results: list[SubmissionResult], selection: CaseSelection) -> None:
     _warn_if_exposed(results)
     if len(results) == 1:
-        print(format_submission(results[0]))
+        print(format_submission(results[0], selection=selection))
     else:
         for result in results:
-            print(format_summary_line(result))
+            print(format_summary_line(result, selection))
     if args.json is not None:
         write_json(args.json, results)
     if args.gradebook is not None:
@@ -188,7 +221,12 @@ def _grade(args: argparse.Namespace) -> int:
         print(f"error: {error}", file=sys.stderr)
         _write_gradescope(args.gradescope, failure_results("grader", f"The grader could not start: {error}"))
         return 2
-    limits = Limits(cpu_s=args.cpu_limit, wall_s=args.wall_limit, as_bytes=int(args.memory_limit * 2**20))
+    limits = Limits(
+        cpu_s=args.cpu_limit,
+        wall_s=args.wall_limit,
+        as_bytes=int(args.memory_limit * 2**20),
+        scan_s=args.scan_limit or None,
+    )
     outputs = [path for path in (args.out, args.feedback) if path is not None]
     secrets = secret_paths_for(submissions, cases, outputs)
     try:
@@ -202,7 +240,7 @@ def _grade(args: argparse.Namespace) -> int:
     replays = args.feedback is not None
     settings = GradeSettings(limits, args.reveal_hidden, secrets, mode, args.unsandboxed, replays)
     results = grade_class(submissions, cases, settings, args.jobs, args.out, ahead=args.start_ahead)
-    _report(args, results)
+    _report(args, results, case_selection(args, cases))
     return 0
 
 

@@ -1,57 +1,60 @@
 """What a student reads: the table of a submission, what failed and where, and pictures.
 
-Texts name cells as (x, y), the way ``grid_map[x, y]`` does. Pictures
-(``--feedback DIR``) are drawn in the course's colours: the expected map,
-the submission's map, and an overlay where the cells that differ are
-magenta over a faded copy of the submission's map. A submission's map that
-is not the expected size is not drawn (its size came from the sandbox, and
-the details already say it); the expected one still is. A failed public
-case also gets ``replay.html``, its run scan by scan beside the reference's
+Texts name cells as (x, y), the way ``grid_map[x, y]`` does, and their
+values by name (``occupied``, never -2). Pictures (``--feedback DIR``) are
+drawn in the course's colours, ``picture_scale`` pixels a cell: the expected
+map, the submission's map, and the difference, where the cells that differ
+are coloured by kind over a faded copy of the submission's map, with a
+legend and a zoomed crop around the first difference
+(``grader.difference_pictures``). A submission's map that is not the
+expected size is not drawn (its size came from the sandbox, and the details
+already say it); the expected one still is. A failed public case also gets
+``replay.html``, its run scan by scan beside the reference's
 (``mapping_assignment.replay``), and, when the case ships the reference's
 changes, a detail naming the first scan and cell where the map parts from
-the reference's (``first_difference_detail``).
-
+the reference's (``first_difference_found``).
+The table a student reads first is ``grader.table``'s.
 """
 
 from __future__ import annotations
 
-import io
 from collections.abc import Sequence
 from pathlib import Path
+from typing import NamedTuple
 
-import numpy as np
-from PIL import Image
-
-from mapping_assignment.atomic_write import write_bytes_atomically
 from mapping_assignment.case import Case
 from mapping_assignment.cells import cell_name
 from mapping_assignment.first_difference import compare_runs, difference_text
-from mapping_assignment.render import cells_to_rgb, write_map_png
+from mapping_assignment.render import picture_scale, write_map_png
 from mapping_assignment.replay import REPLAY_NAME, Rectangle, ReplayInput, write_replay
 from mapping_assignment.scan_changes import ReferenceChanges, ScanChanges
 from mapping_assignment.scan_geometry import beam_at_cell, scan_geometry
 
-from .results import CaseResult, CheckName, Detail, SubmissionResult
+from .difference_pictures import write_difference_pictures
+from .results import CheckName, Detail, SubmissionResult
 from .scoring import MapDifference, MapScore, UpdateProblem, UpdateSummary
-from .verdict import Verdict
 
 __all__ = [
-    "DIFFERENCE_COLOUR",
+    "FoundDifference",
     "check_details",
-    "difference_picture",
     "first_difference_detail",
-    "format_submission",
-    "format_summary_line",
+    "first_difference_found",
     "printable",
     "replay_input",
-    "sandbox_text",
     "score_details",
     "score_summary",
     "write_pictures",
     "write_replays",
 ]
 
-DIFFERENCE_COLOUR = (255, 0, 255)
+_PAIRS_SHOWN = 6  # (expected, got) pairs counted by name; the rest together
+
+
+class FoundDifference(NamedTuple):
+    """The first difference of a run from the reference's: its detail, and its cell (x, y)."""
+
+    detail: Detail
+    cell: tuple[int, int]
 
 
 def printable(text: str) -> str:
@@ -67,6 +70,30 @@ def _bounds_text(bounds: tuple[int, int, int, int]) -> str:
     return f"x {bounds[0]}..{bounds[2]}, y {bounds[1]}..{bounds[3]}"
 
 
+def _rectangle_text(rectangle: tuple[int, int, int, int]) -> str:
+    """An update's rectangle as returned and as the cells it covers.
+
+    >>> _rectangle_text((76, 76, 148, 148))
+    'update x=76, y=76, width=148, height=148 (yours covers x 76..223, y 76..223)'
+    >>> _rectangle_text((3, 4, 0, 2))
+    'update x=3, y=4, width=0, height=2 (yours covers no cell)'
+    """
+    x, y, width, height = rectangle
+    text = f"update x={x}, y={y}, width={width}, height={height}"
+    if width <= 0 or height <= 0:
+        return f"{text} (yours covers no cell)"
+    return f"{text} (yours covers {_bounds_text((x, y, x + width - 1, y + height - 1))})"
+
+
+def _pairs_text(difference: MapDifference) -> str:
+    """How many cells of each (expected, got) pair, most first."""
+    shown = [f"{count} expected {cell_name(want)}, got {cell_name(got)}" for want, got, count in difference.pairs]
+    rest = difference.pairs[_PAIRS_SHOWN:]
+    if rest:
+        shown = [*shown[:_PAIRS_SHOWN], f"{sum(count for _, _, count in rest)} in {len(rest)} other pairs"]
+    return "; ".join(shown)
+
+
 def _size_text(shape: tuple[int, int]) -> str:
     return f"the map is {shape[1]}x{shape[0]} cells, not the expected size"
 
@@ -77,7 +104,8 @@ def _difference_text(what: str, difference: MapDifference, against: str) -> str:
     cells = "; ".join(
         f"({x}, {y}) expected {cell_name(want)}, got {cell_name(got)}" for x, y, want, got in difference.first
     )
-    return f"{what}: {difference.count} cells differ from {against} (first: {cells})"
+    pairs = f": {_pairs_text(difference)}" if difference.pairs else ""
+    return f"{what}: {difference.count} cells differ from {against}{pairs} (first: {cells})"
 
 
 def _occupancy_text(difference: MapDifference) -> str:
@@ -91,18 +119,19 @@ def _problem_text(problem: UpdateProblem, lines: Sequence[int]) -> str:
     line = f" (log line {lines[problem.scan]})" if problem.scan < len(lines) else ""
     text = f"scan {problem.scan}{line}: "
     if problem.rectangle is not None:
-        x, y, width, height = problem.rectangle
-        text += f"update x={x}, y={y}, width={width}, height={height}: "
+        text += f"{_rectangle_text(problem.rectangle)}: "
     text += problem.reason
     needed, allowed = problem.needed, problem.allowed
     if needed is None and allowed is None:
         text += "; this scan changed nothing and the reference wrote nothing, so the update must be empty"
     elif needed is None and allowed is not None:
-        text += f"; valid: an empty update, or a rectangle within {_bounds_text(allowed)}"
+        text += (
+            f"; valid: an empty update, or a rectangle within {_bounds_text(allowed)} (the cells the reference wrote)"
+        )
     elif needed is not None and allowed is not None:
         text += (
             f"; valid: a rectangle holding {_bounds_text(needed)} (the cells this scan changed) "
-            f"within {_bounds_text(allowed)} (the cells it wrote)"
+            f"within {_bounds_text(allowed)} (the cells the reference wrote)"
         )
     return text
 
@@ -127,9 +156,9 @@ def score_summary(score: MapScore) -> str:
     return "failed: " + ", ".join(failed) if failed else ""
 
 
-def first_difference_detail(
+def first_difference_found(
     case: Case, reference: ReferenceChanges, run: ScanChanges, first_problem: UpdateProblem | None
-) -> Detail | None:
+) -> FoundDifference | None:
     """The first scan after which the run's map parts from the reference's: scan, cell, values and beam.
 
     ``None`` when the maps agree after every scan the run recorded.
@@ -142,7 +171,15 @@ def first_difference_detail(
     text = "map: " + difference_text(first, beam, record.line, record.range_min, record.range_max)
     if first_problem is not None and first_problem.scan < first.scan:
         text += f"; already the update of scan {first_problem.scan}, before it, is not valid (see updates)"
-    return Detail(CheckName.MAP, text)
+    return FoundDifference(Detail(CheckName.MAP, text), (first.x, first.y))
+
+
+def first_difference_detail(
+    case: Case, reference: ReferenceChanges, run: ScanChanges, first_problem: UpdateProblem | None
+) -> Detail | None:
+    """The detail of ``first_difference_found``, or ``None``."""
+    found = first_difference_found(case, reference, run, first_problem)
+    return found.detail if found is not None else None
 
 
 def check_details(score: MapScore, lines: Sequence[int], first_difference: Detail | None = None) -> tuple[Detail, ...]:
@@ -170,72 +207,6 @@ def check_details(score: MapScore, lines: Sequence[int], first_difference: Detai
 def score_details(score: MapScore, lines: Sequence[int]) -> tuple[str, ...]:
     """The text of ``check_details``, line by line."""
     return tuple(detail.text for detail in check_details(score, lines))
-
-
-def sandbox_text(isolation: dict[str, object]) -> str:
-    """The table's footer line: which sandbox mode ran, and what held."""
-    if not isolation:
-        return "sandbox: no run started"
-    if "mode" not in isolation:
-        return "sandbox: " + "; ".join(f"{key} {value}" for key, value in isolation.items())
-    parts = [f"{isolation.get('mode')}"]
-    for key in ("user", "namespaces", "files", "memory"):
-        if key in isolation:
-            parts.append(f"{key} {isolation[key]}")
-    if isolation.get("limits", "all set") != "all set":
-        parts.append(f"resource limits {isolation.get('limits')}")
-    return "sandbox: " + "; ".join(parts)
-
-
-def _case_row(case: CaseResult) -> str:
-    return (
-        f"  {case.name:<20} {case.verdict.value:<7} {case.e:>3} {case.c:>3} "
-        f"{f'{case.points}/{case.max_points}':>7} {case.cpu_s:>8.2f} s"
-    )
-
-
-def format_submission(result: SubmissionResult, verbose_sandbox: bool = True) -> str:
-    """The terminal table of a submission, its total and grade, then what failed."""
-    width = max([20, *(len(case.name) for case in result.cases)])
-    lines = [f"{result.submission}: {result.path}" + (" (unchanged since the last run)" if result.reused else "")]
-    lines.append(f"  {'case':<{width}} verdict   E   C  points       time")
-    for case in result.cases:
-        lines.append(_case_row(case._replace(name=f"{case.name:<{width}}")))
-    total = f"{result.total}/{result.max}"
-    lines.append(f"  {'total':<{width}} {'':<7} {'':>3} {'':>3} {total:>7}   grade {result.grade}")
-    for case in result.cases:
-        if case.verdict is Verdict.AC:
-            continue
-        lines.append(f"{case.name}: {case.verdict.value} ({case.verdict.meaning})")
-        lines.extend(f"  {text}" for text in case.message.splitlines() if text.strip())
-        lines.extend(f"  {text}" for text in case.detail_lines())
-        if case.output.strip():
-            lines.append("  output:")
-            lines.extend(f"    | {text}" for text in case.output.splitlines()[:40])
-    if verbose_sandbox:
-        lines.append(sandbox_text(result.sandbox))
-    return "\n".join(lines)
-
-
-def format_summary_line(result: SubmissionResult) -> str:
-    """One line per student, for a class."""
-    verdicts = " ".join(case.verdict.value for case in result.cases)
-    note = " (unchanged)" if result.reused else ""
-    return f"{result.submission:<24} {result.total:>4}/{result.max:<4} grade {result.grade}  {verdicts}{note}"
-
-
-def difference_picture(expected: np.ndarray, got: np.ndarray) -> np.ndarray:
-    """RGB picture: ``got`` faded, with every cell that differs from ``expected`` in magenta."""
-    picture = cells_to_rgb(got).astype(np.float32)
-    picture = (picture * 0.4 + 255 * 0.6).astype(np.uint8)
-    picture[np.flipud(got != expected)] = DIFFERENCE_COLOUR
-    return picture
-
-
-def _write_picture(path: Path, picture: np.ndarray) -> None:
-    buffer = io.BytesIO()
-    Image.fromarray(picture).save(buffer, format="PNG")
-    write_bytes_atomically(path, buffer.getvalue())
 
 
 def replay_input(
@@ -277,14 +248,14 @@ def write_pictures(result: SubmissionResult, directory: Path) -> list[Path]:
         maps = case.maps
         pairs = [("map", maps.expected_map, maps.got_map), ("inflated_map", maps.expected_inflated, maps.got_inflated)]
         for name, expected, got in pairs:
-            write_map_png(folder / f"expected_{name}.png", expected)
+            scale = picture_scale(expected.shape)
+            write_map_png(folder / f"expected_{name}.png", expected, scale)
             written.append(folder / f"expected_{name}.png")
             # The shape is checked before anything is drawn: a map of 0 x 10**15 cells has no bytes but no
             # picture either, and the case's own size is the only one known to be drawable.
             if got is None or got.shape != expected.shape:
                 continue
-            write_map_png(folder / f"{name}.png", got)
+            write_map_png(folder / f"{name}.png", got, scale)
             written.append(folder / f"{name}.png")
-            _write_picture(folder / f"{name}_difference.png", difference_picture(expected, got))
-            written.append(folder / f"{name}_difference.png")
+            written += write_difference_pictures(folder, name, expected, got, maps.focus)
     return written

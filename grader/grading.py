@@ -14,31 +14,35 @@ from __future__ import annotations
 
 import threading
 import traceback
+from collections.abc import Callable
 from typing import NamedTuple
 
 from mapping_assignment.replay import MAX_RECORDED_CHANGES, ReplayInput
+from mapping_assignment.run_facts import ScanFrame
 
 from . import config
 from .child_pool import ChildPool
-from .feedback import check_details, first_difference_detail, printable, replay_input, score_summary
+from .feedback import check_details, first_difference_found, printable, replay_input, score_summary
 from .jail import SandboxMode, choose_mode, requested_mode
 from .limits import Limits
 from .monitor import RunStatus, SandboxRun
 from .results import CaseMaps, CaseResult, Detail
+from .run_failure import failure_verdict
 from .sandbox import PACKAGE_ROOT, run_in_sandbox
 from .scoring import Checks, MapScore, ScanChecker, score_maps
 from .submissions import Submission
 from .suite import GradingCase
 from .verdict import Verdict
 
-__all__ = ["REFUSED_HIDDEN", "GradeSettings", "case_result", "grade_case", "judge_error"]
+__all__ = ["REFUSED_HIDDEN", "GradeSettings", "ScanProgress", "case_result", "grade_case", "judge_error"]
 
 REFUSED_HIDDEN = (
     "refused: hidden cases are not graded without a sandbox (bubblewrap cannot run here and the grader "
     "is not root); install bubblewrap (apt install bubblewrap), or pass --unsandboxed to grade them anyway"
 )
 _NOT_RUN = Checks(None, None, None)
-_MEMORY_FRACTION = 0.9  # a crash at this share of the address space limit counts as out of memory
+# Told after every scan a run reports: the scans reported so far and the case's number of scans.
+ScanProgress = Callable[[int, int], None]
 
 
 class GradeSettings(NamedTuple):
@@ -89,7 +93,7 @@ def case_result(
         wall_s=run.wall_s if run is not None else 0.0,
         message=printable(message),
         details=tuple(detail._replace(text=printable(detail.text)) for detail in details),
-        output=printable(run.output) if run is not None else "",
+        output=printable(run.output_summary) if run is not None else "",
         maps=maps,
         isolation=dict(run.isolation) if run is not None and run.isolation is not None else None,
         replay=replay,
@@ -126,45 +130,21 @@ def judge_error(case: GradingCase, settings: GradeSettings, error: BaseException
     return _result(case, Verdict.JE, f"the grader failed on this case; tell the course staff:\n{text}", settings)
 
 
-def _failure_verdict(run: SandboxRun, limits: Limits) -> tuple[Verdict, str]:
-    where = f" in {run.phase}" if run.phase else ""
-    if run.status in (RunStatus.TLE_CPU, RunStatus.TLE_WALL):
-        return Verdict.TLE, f"{run.details}{where}"
-    if run.status is RunStatus.FAILED and run.fail is not None:
-        if run.fail.kind == "memory":
-            return Verdict.MLE, f"ran out of memory (limit {limits.as_bytes // 2**20} MiB){where}"
-        return Verdict.RTE, f"failed{where}:\n{run.details}"
-    if run.status is RunStatus.SIGNALLED and (
-        run.memory_limit_hit or run.max_rss_kib * 1024 >= _MEMORY_FRACTION * limits.as_bytes
-    ):
-        return Verdict.MLE, f"ran out of memory (limit {limits.as_bytes // 2**20} MiB){where}"
-    if run.status is RunStatus.EXITED:
-        return Verdict.RTE, f"{run.details}; did the submission call os._exit()?"
-    if run.status is RunStatus.SANDBOX_ERROR:
-        return Verdict.JE, f"the sandbox could not run the submission; tell the course staff: {run.details}"
-    return Verdict.RTE, f"{run.details}{where}"
-
-
-def _clean_paths(text: str, run: SandboxRun, submission: Submission) -> str:
-    """Tracebacks name the sandbox copy; show the student's own path instead."""
-    if run.hello is None:
-        return text
-    return text.replace(run.hello.workdir.rstrip("/") + "/", f"{submission.folder}/")
-
-
 def grade_case(
     submission: Submission,
     case: GradingCase,
     settings: GradeSettings,
     cancel: threading.Event | None = None,
     children: ChildPool | None = None,
+    progress: ScanProgress | None = None,
 ) -> CaseResult:
     """Run ``submission`` on ``case`` and judge it; a grader failure becomes a JE result.
 
-    The run takes its child from ``children`` when given (see ``grader.child_pool``).
+    The run takes its child from ``children`` when given (see ``grader.child_pool``);
+    ``progress`` is told of every scan the run reports.
     """
     try:
-        return _grade(submission, case, settings, cancel, children)
+        return _grade(submission, case, settings, cancel, children, progress)
     except Exception as error:
         return judge_error(case, settings, error)
 
@@ -175,6 +155,7 @@ def _grade(
     settings: GradeSettings,
     cancel: threading.Event | None,
     children: ChildPool | None,
+    progress: ScanProgress | None,
 ) -> CaseResult:
     if submission.files is None:
         return _result(case, Verdict.RTE, submission.problem, settings)
@@ -189,11 +170,18 @@ def _grade(
     ships_changes = outputs.done() and outputs.exception() is None and outputs.result().changes is not None
     recording = not case.hidden and (settings.replays or ships_changes)
     checker = ScanChecker(shape, history=MAX_RECORDED_CHANGES if recording else 0)
+    scans = len(case.case.records)
+
+    def take_scan(frame: ScanFrame) -> None:
+        checker.add(frame)
+        if progress is not None:
+            progress(checker.scans, scans)
+
     run = run_in_sandbox(
         submission.files,
         case.case,
         params.width * params.height,
-        checker.add,
+        take_scan,
         settings.limits,
         mode,
         cancel,
@@ -201,8 +189,7 @@ def _grade(
     )
     title = f"{submission.name}: {submission.path.name} on {case.name}"
     if run.status is not RunStatus.DONE or run.done is None:
-        verdict, message = _failure_verdict(run, settings.limits)
-        message = _clean_paths(message, run, submission)
+        verdict, message = failure_verdict(run, settings.limits, case.lines, str(submission.folder))
         note = f"partial: {verdict.value} ({verdict.meaning}) after {checker.scans} scans; this replay shows them"
         replay = _replay(case, checker, title, [note]) if settings.replays else None
         return _result(case, verdict, message, settings, run, replay=replay)
@@ -215,12 +202,13 @@ def _grade(
     first = None
     recorded = checker.recorded()
     if verdict is Verdict.WA and expected.changes is not None and recorded is not None:
-        first = first_difference_detail(case.case, expected.changes, recorded, updates.first)
-    details = check_details(score, case.lines, first)
+        first = first_difference_found(case.case, expected.changes, recorded, updates.first)
+    details = check_details(score, case.lines, first.detail if first is not None else None)
     message = score_summary(score)
     maps = replay = None
     if verdict is Verdict.WA:
-        maps = CaseMaps(expected.c_map, checker.cells.copy(), expected.inflated, inflated)
+        focus = first.cell if first is not None else None
+        maps = CaseMaps(expected.c_map, checker.cells.copy(), expected.inflated, inflated, focus)
         replay = _replay(case, checker, title, []) if settings.replays else None
     return _result(case, verdict, message, settings, run, score, details, maps, replay)
 

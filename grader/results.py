@@ -61,6 +61,7 @@ class CaseMaps(NamedTuple):
     got_map: np.ndarray
     expected_inflated: np.ndarray
     got_inflated: np.ndarray | None
+    focus: tuple[int, int] | None = None  # the cell (x, y) of the first difference, which the zoomed pictures show
 
 
 class CaseResult(NamedTuple):
@@ -76,7 +77,7 @@ class CaseResult(NamedTuple):
     wall_s: float
     message: str  # one line, or a traceback
     details: tuple[Detail, ...] = ()  # what failed and where (public cases), in the order of ``CheckName``
-    output: str = ""  # what the submission printed, cut (public cases)
+    output: str = ""  # what the submission printed, or how much and its last lines (public cases)
     maps: CaseMaps | None = None
     isolation: dict[str, object] | None = None  # what the sandbox reported; not part of the record
     replay: ReplayInput | None = None  # a failed public case's run scan by scan; not part of the record

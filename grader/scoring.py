@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from mapping_assignment.cells import OCCUPIED
+from mapping_assignment.cells import OCCUPIED, cell_name
 from mapping_assignment.run_facts import ChannelError, ScanFrame, UpdateFacts
 from mapping_assignment.scan_changes import ChangeRecorder, ScanChanges
 
@@ -54,11 +54,12 @@ class Checks(NamedTuple):
 
 
 class MapDifference(NamedTuple):
-    """How a map differs from the expected one: the count and the first few cells."""
+    """How a map differs from the expected one: the count, the first few cells and the count of each pair."""
 
     count: int
     first: tuple[tuple[int, int, int, int], ...]  # (x, y, expected value, got value)
     shape: tuple[int, int] | None = None  # the map's (height, width) when it is not the expected size
+    pairs: tuple[tuple[int, int, int], ...] = ()  # (expected value, got value, cells), most cells first
 
 
 class UpdateProblem(NamedTuple):
@@ -68,7 +69,7 @@ class UpdateProblem(NamedTuple):
     rectangle: tuple[int, int, int, int] | None  # x, y, width, height as returned; None if unreadable
     reason: str
     needed: Bounds | None  # the cells the scan changed: a valid rectangle holds them
-    allowed: Bounds | None  # the cells the reference wrote: a valid rectangle lies within them
+    allowed: Bounds | None  # the cells the reference wrote in the scan: a valid rectangle lies within them
 
 
 class UpdateSummary(NamedTuple):
@@ -93,7 +94,7 @@ def compare_maps(expected: np.ndarray, got: np.ndarray | None, shown: int = conf
 
     >>> a = np.zeros((2, 3), np.int8); b = a.copy(); b[1, 2] = -2
     >>> compare_maps(a, b)
-    MapDifference(count=1, first=((2, 1, 0, -2),), shape=None)
+    MapDifference(count=1, first=((2, 1, 0, -2),), shape=None, pairs=((0, -2, 1),))
     """
     if got is None or got.shape != expected.shape:
         shape = None if got is None else (int(got.shape[0]), int(got.shape[1]))
@@ -102,7 +103,27 @@ def compare_maps(expected: np.ndarray, got: np.ndarray | None, shown: int = conf
     first = tuple(
         (int(x), int(y), int(expected[y, x]), int(got[y, x])) for y, x in zip(ys[:shown], xs[:shown], strict=True)
     )
-    return MapDifference(int(ys.size), first)
+    # Each (expected, got) pair of int8 values as one number, counted at once.
+    codes = (expected[ys, xs].astype(np.int64) + 128) * 256 + (got[ys, xs].astype(np.int64) + 128)
+    found, counts = np.unique(codes, return_counts=True)
+    pairs = sorted(
+        (
+            (int(code) // 256 - 128, int(code) % 256 - 128, int(count))
+            for code, count in zip(found, counts, strict=True)
+        ),
+        key=lambda pair: (-pair[2], pair[0], pair[1]),
+    )
+    return MapDifference(int(ys.size), first, None, tuple(pairs))
+
+
+def _value_text(value: int) -> str:
+    """A cell value as its name, and the number as it was sent when it is none of the four.
+
+    >>> _value_text(-2), _value_text(5)
+    ('occupied', '5, which is no cell value')
+    """
+    name = cell_name(value)
+    return name if name != str(int(value)) else f"{name}, which is no cell value"
 
 
 def _within(inner: Bounds, outer: Bounds) -> bool:
@@ -199,7 +220,7 @@ class ScanChecker:
             if limit is None:
                 reason = "the reference wrote no cell in this scan, so the update must be empty"
             elif not _within((x, y, x + width - 1, y + height - 1), limit):
-                reason = "the rectangle reaches beyond the cells this scan wrote"
+                reason = "the rectangle reaches beyond the cells the reference wrote in this scan"
             else:
                 continue
             found.append(_Found(scan, rectangle, reason, needed))
@@ -262,8 +283,10 @@ class ScanChecker:
             if value == self.cells[cell_y, cell_x]:
                 raise ChannelError(f"scan frame {scan}: the first differing value of the update is the map's")
             return problem(
-                f"data differs from the map after this scan in {update.differing} of {width * height} cells "
-                f"(first at cell ({cell_x}, {cell_y}): data {value}, map {int(self.cells[cell_y, cell_x])})",
+                f"update.data differs from the map after this scan in {update.differing} of {width * height} "
+                f"cells (the first at cell ({cell_x}, {cell_y}), update.data[{offset}]: {_value_text(value)} in "
+                f"update.data, {cell_name(self.cells[cell_y, cell_x])} in the map; the data lists the rectangle's "
+                "cells row by row from (x, y), x first)",
                 rectangle,
             )
         box = (x, y, x + width - 1, y + height - 1)

@@ -35,6 +35,7 @@ __all__ = [
     "ComputeExpected",
     "GradingCase",
     "SuiteError",
+    "count_cases",
     "find_case_paths",
     "find_reference_outputs",
     "load_cases",
@@ -71,6 +72,11 @@ class GradingCase(NamedTuple):
 
 def _is_case_dir(path: Path) -> bool:
     return path.is_dir() and (path / "case.txt").is_file()
+
+
+def count_cases(folder: Path) -> int:
+    """How many case directories ``folder`` holds (0 when it is no folder)."""
+    return sum(1 for path in folder.iterdir() if _is_case_dir(path)) if folder.is_dir() else 0
 
 
 def find_case_paths(paths: Sequence[Path] | None, suite: str, testcases: Path) -> list[Path]:

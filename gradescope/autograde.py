@@ -37,13 +37,13 @@ from typing import Any, NamedTuple
 import grader
 from grader.batch import secret_paths_for
 from grader.cgroup import available_cores
-from grader.feedback import format_submission
 from grader.gradescope_results import failure_results, submission_results
 from grader.grading import GradeSettings
 from grader.jail import SandboxMode, choose_mode, requested_mode
 from grader.sandbox import PACKAGE_ROOT, Limits, refuse_readable_secrets
 from grader.submissions import MAIN_NAME, Submission, find_submissions
 from grader.suite import GradingCase, find_case_paths, load_cases
+from grader.table import format_submission
 from mapping_assignment.atomic_write import write_text_atomically
 
 from .deadline import grade_within

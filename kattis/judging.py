@@ -30,7 +30,7 @@ import numpy as np
 from grader.protocol import Collector
 from grader.scoring import MapScore, ScanChecker, score_maps
 from kattis.report_text import ReportError, report_frames
-from mapping_assignment.cells import OCCUPIED, UNKNOWN
+from mapping_assignment.cells import OCCUPIED, UNKNOWN, cell_name
 from mapping_assignment.run_facts import ChannelError, DoneFrame, FrameReader, HelloFrame, ScanFrame
 
 __all__ = ["AnswerMaps", "Bounds", "describe_score", "expected_from_answer", "read_report", "score_report"]
@@ -120,7 +120,7 @@ def score_report(report: bytes, answer: AnswerMaps) -> MapScore:
 
 
 def _cells_text(what: str, count: int, first: Sequence[tuple[int, int, int, int]]) -> str:
-    cells = "; ".join(f"({x}, {y}) expected {want}, got {got}" for x, y, want, got in first)
+    cells = "; ".join(f"({x}, {y}) expected {cell_name(want)}, got {cell_name(got)}" for x, y, want, got in first)
     return f"{what}: {count} cells differ (first: {cells})"
 
 

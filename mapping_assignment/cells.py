@@ -10,9 +10,18 @@ cell value takes it from here.
 ['unknown', 'free', 'occupied', 'C-space', '7']
 >>> MAPPING_ARGUMENTS["c_space"]
 np.int8(-128)
+
+A cell that differs from the reference's is drawn, in the grader's
+difference pictures, in the colour of what it misses or has in excess: the
+first of ``DIFFERENCE_KINDS`` that applies.
+
+>>> [difference_kind(expected, got).name for expected, got in ((OCCUPIED, FREE), (FREE, OCCUPIED), (UNKNOWN, FREE))]
+['missing occupied', 'extra occupied', 'extra free']
 """
 
 from __future__ import annotations
+
+from typing import Literal, NamedTuple
 
 import numpy as np
 
@@ -21,12 +30,16 @@ __all__ = [
     "CELL_NAMES",
     "CELL_VALUES",
     "C_SPACE",
+    "DIFFERENCE_KINDS",
     "FREE",
     "MAPPING_ARGUMENTS",
     "OCCUPIED",
     "OTHER_COLOUR",
     "UNKNOWN",
+    "UNUSUAL_DIFFERENCE",
+    "DifferenceKind",
     "cell_name",
+    "difference_kind",
 ]
 
 UNKNOWN = -1
@@ -56,3 +69,44 @@ MAPPING_ARGUMENTS: dict[str, np.int8] = {
 def cell_name(value: int) -> str:
     """The name of a cell value, or the number itself when it is none of the four."""
     return CELL_NAMES.get(int(value), str(int(value)))
+
+
+Colour = tuple[int, int, int]
+
+
+class DifferenceKind(NamedTuple):
+    """How a cell differs from the reference's: the reference's value is missing, or the run's is in excess."""
+
+    side: Literal["missing", "extra", "unusual"]
+    value: int  # the cell value missing or in excess
+    colour: Colour
+
+    @property
+    def name(self) -> str:
+        return f"{self.side} {cell_name(self.value)}" if self.side != "unusual" else "a value none of the four"
+
+
+# In the order that decides a cell that is two kinds at once (expected free, got occupied: extra occupied):
+# occupied first, as walls matter most, then C-space, then free. Dark or saturated colours, none of them a
+# cell's own colour, so they stand out on the faded map beneath them.
+DIFFERENCE_KINDS: tuple[DifferenceKind, ...] = (
+    DifferenceKind("missing", OCCUPIED, (230, 120, 0)),
+    DifferenceKind("extra", OCCUPIED, (0, 0, 0)),
+    DifferenceKind("missing", C_SPACE, (140, 0, 140)),
+    DifferenceKind("extra", C_SPACE, (0, 150, 100)),
+    DifferenceKind("missing", FREE, (0, 90, 200)),
+    DifferenceKind("extra", FREE, (0, 200, 230)),
+)
+# A differing cell that holds (or should hold) a value none of the four: a bug, in magenta.
+UNUSUAL_DIFFERENCE = DifferenceKind("unusual", UNKNOWN, (255, 0, 255))
+
+
+def difference_kind(expected: int, got: int) -> DifferenceKind:
+    """The kind of a cell the reference holds as ``expected`` and a run as ``got`` (they differ)."""
+    expected, got = int(expected), int(got)
+    if expected not in CELL_NAMES or got not in CELL_NAMES:
+        return UNUSUAL_DIFFERENCE
+    for kind in DIFFERENCE_KINDS:
+        if (expected if kind.side == "missing" else got) == kind.value:
+            return kind
+    return UNUSUAL_DIFFERENCE  # expected and got are both unknown: they do not differ

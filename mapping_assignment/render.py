@@ -3,7 +3,10 @@
 Image row 0 is the top of the map (cell row ``height - 1``), so the picture
 looks like the world seen from above with y pointing up. A map is drawn
 only when it is two-dimensional with 1 to ``MAX_PICTURE_CELLS`` cells;
-anything else raises ``ValueError`` before a pixel is allocated.
+anything else raises ``ValueError`` before a pixel is allocated. A picture
+for people (the grader's feedback) draws each cell as a square of
+``picture_scale`` pixels; one to be read back (the expected maps) draws a
+pixel per cell.
 
 >>> import numpy as np
 >>> cells = np.array([[-1, 0], [-2, -128]], dtype=np.int8)  # [y, x]
@@ -12,6 +15,8 @@ anything else raises ``ValueError`` before a pixel is allocated.
 [[255, 255, 0], [255, 0, 0]]
 >>> np.array_equal(rgb_to_cells(image), cells)
 True
+>>> scale_up(image, 2).shape, picture_scale((300, 300)), picture_scale((60, 40))
+((4, 4, 3), 3, 23)
 >>> cells_to_rgb(np.empty((0, 10**15), dtype=np.int8))
 Traceback (most recent call last):
 ...
@@ -21,6 +26,7 @@ ValueError: cannot draw a map of 1000000000000000x0 cells: a picture holds 1 to 
 from __future__ import annotations
 
 import io
+import math
 import os
 from pathlib import Path
 
@@ -32,15 +38,23 @@ from .cells import CELL_COLOURS, OTHER_COLOUR
 
 __all__ = [
     "MAX_PICTURE_CELLS",
+    "MIN_CELL_PIXELS",
+    "MIN_PICTURE_WIDTH",
     "cells_to_rgb",
     "check_drawable",
+    "picture_scale",
     "read_map_png",
     "rgb_to_cells",
+    "scale_up",
     "write_map_png",
+    "write_rgb_png",
 ]
 
 # Below Pillow's decompression-bomb limit (about 89 million pixels), so every picture written here reads back.
 MAX_PICTURE_CELLS = 1 << 26
+# A picture for people: every cell at least this many pixels wide, and the picture at least this wide.
+MIN_CELL_PIXELS = 3
+MIN_PICTURE_WIDTH = 900
 
 
 def check_drawable(shape: tuple[int, ...]) -> None:
@@ -86,11 +100,34 @@ def rgb_to_cells(image: np.ndarray) -> np.ndarray:
     return np.flipud(cells)
 
 
-def write_map_png(path: str | os.PathLike[str], cells: np.ndarray) -> None:
-    """Write the picture of ``cells`` to ``path`` atomically."""
+def picture_scale(shape: tuple[int, int], width: int = MIN_PICTURE_WIDTH) -> int:
+    """Pixels per cell of a picture for people of a map of ``shape`` (height, width).
+
+    At least ``MIN_CELL_PIXELS``, or enough for ``width`` pixels, but never so
+    many that the picture holds more than ``MAX_PICTURE_CELLS`` pixels.
+    """
+    check_drawable(shape)
+    height, cells_wide = (int(side) for side in shape)
+    wanted = max(MIN_CELL_PIXELS, math.ceil(width / cells_wide))
+    fits = math.isqrt(MAX_PICTURE_CELLS // (height * cells_wide))
+    return max(1, min(wanted, fits))
+
+
+def scale_up(picture: np.ndarray, scale: int) -> np.ndarray:
+    """``picture`` with every pixel a ``scale`` x ``scale`` square."""
+    return np.repeat(np.repeat(picture, scale, axis=0), scale, axis=1) if scale > 1 else picture
+
+
+def write_rgb_png(path: str | os.PathLike[str], picture: np.ndarray) -> None:
+    """Write an (height, width, 3) ``uint8`` picture to ``path`` atomically."""
     buffer = io.BytesIO()
-    Image.fromarray(cells_to_rgb(cells)).save(buffer, format="PNG")
+    Image.fromarray(picture).save(buffer, format="PNG")
     write_bytes_atomically(path, buffer.getvalue())
+
+
+def write_map_png(path: str | os.PathLike[str], cells: np.ndarray, scale: int = 1) -> None:
+    """Write the picture of ``cells`` to ``path`` atomically, ``scale`` pixels per cell."""
+    write_rgb_png(path, scale_up(cells_to_rgb(cells), scale))
 
 
 def read_map_png(path: str | os.PathLike[str]) -> np.ndarray:

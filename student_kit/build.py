@@ -31,7 +31,9 @@ from pathlib import Path
 from types import ModuleType
 from typing import NamedTuple
 
+from grader.difference_pictures import ZOOM_CELLS
 from mapping_assignment.atomic_write import write_bytes_atomically
+from mapping_assignment.cells import DIFFERENCE_KINDS, UNUSUAL_DIFFERENCE
 from shipping.never_shipped import never_shipped
 
 from .contents import KIT_FOLDER, PUBLIC_SUITE, STUDENT_FILE, ContentsError, Transform, kit_entries
@@ -88,6 +90,11 @@ def _grading_rules(repo: Path) -> ModuleType:
     return module
 
 
+def _difference_colour_rows() -> str:
+    kinds = (*DIFFERENCE_KINDS, UNUSUAL_DIFFERENCE)
+    return "\n".join(f"| {kind.colour} | {kind.name} |" for kind in kinds)
+
+
 def _points(count: int) -> str:
     return f"{count} point" if count == 1 else f"{count} points"
 
@@ -118,9 +125,14 @@ def template_values(repo: Path) -> dict[str, str]:
         "e_points": _points(rules.E_POINTS),
         "c_points": _points(rules.C_POINTS),
         "max_points": str(rules.POINTS_PER_CASE * count),
+        "public_max": str(rules.POINTS_PER_CASE * len(public)),
         "grade_rules": ", ".join(grades) + f"; less is {rules.FAIL_GRADE}",
         "cpu_per_scan": f"{rules.CPU_FACTOR * rules.REFERENCE_SECONDS_PER_SCAN:g}",
         "cpu_floor": f"{rules.CPU_FLOOR_S:g}",
+        "scan_limit": f"{rules.default_scan_limit():g}",
+        "zoom_cells": str(ZOOM_CELLS),
+        "difference_colours": _difference_colour_rows(),
+        "reference_ms": f"{rules.REFERENCE_SECONDS_PER_SCAN * 1000:g}",
         "memory_mib": str(rules.AS_LIMIT_BYTES // 2**20),
         "public_cases": _public_case_rows(repo, public),
         "run_case": _RUN_CASE if _RUN_CASE in public else public[0] if public else "",

@@ -297,7 +297,7 @@ def test_a_hostile_report_is_the_submissions_rte_on_one_line(hostile: bytes, rea
         assert process.stdout is not None
         process.stdout.close()
     assert run.status is RunStatus.BAD_REPORT and reason in run.details and "\n" not in run.details
-    from grader.grading import _failure_verdict  # here: the sandbox modules it imports are not needed above
+    from grader.run_failure import failure_verdict  # here: the sandbox modules it imports are not needed above
 
-    verdict, message = _failure_verdict(run, Limits())
+    verdict, message = failure_verdict(run, Limits(), [1, 2], "alice")
     assert verdict is Verdict.RTE and reason in message and "\n" not in message

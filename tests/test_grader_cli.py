@@ -12,14 +12,24 @@ import numpy as np
 import pytest
 from grader_cases import reference_variant, small_records, write_case, write_suite
 
-from conftest import REFERENCE, STUB
+from conftest import REFERENCE, REPO, STUB
+from grader import config
 from grader.cli import main
 from grader.expected import read_expected
 from mapping_assignment.course_log import write_log
-from mapping_assignment.render import read_map_png
+from mapping_assignment.render import picture_scale, read_map_png
 
 CASE_KEYS = {"name", "hidden", "verdict", "e", "c", "points", "max_points", "checks", "time_s", "wall_s", "message"}
 LIMITS = ["--cpu-limit", "5", "--wall-limit", "10", "--jobs", "2"]
+
+
+def public_total(points: str) -> str:
+    """The line under the table of the suite's public case alone: no grade, and what the course grades."""
+    return f"public cases: {points}; the course grades 2 cases, 1 of them hidden"
+
+
+def given_total(points: str) -> str:
+    return f"cases given: {points}; no grade from a part of the cases (the course grades "
 
 
 @pytest.fixture(scope="module")
@@ -48,7 +58,8 @@ def test_stub_is_graded_wa_with_what_failed(suite: Path, capsys: pytest.CaptureF
     assert grade(STUB, "--testcases", suite, "--suite", "public") == 0
     out = capsys.readouterr().out
     assert "public_1" in out and "hidden_1" not in out
-    assert "WA (wrong answer)" in out and "cells differ from the C-level map" in out and "grade F" in out
+    assert "WA (wrong answer)" in out and "cells differ from the C-level map" in out
+    assert public_total("0/11") in out and "grade F" not in out
 
 
 def test_hidden_case_details_need_reveal_hidden(suite: Path, tmp_path: Path) -> None:
@@ -67,7 +78,7 @@ def test_e_level_solution_gets_the_e_points_and_grade_e(suite: Path, tmp_path: P
     )
     assert grade(e_level, "--testcases", suite, "--suite", "public") == 0
     out = capsys.readouterr().out
-    assert "10/11" in out and "grade E" in out and "failed: map (C), inflated map (C)" in out
+    assert public_total("10/11") in out and "grade E" not in out and "failed: map (C), inflated map (C)" in out
 
 
 def test_update_of_the_whole_map_costs_the_c_point(suite: Path, tmp_path: Path, capsys) -> None:
@@ -84,7 +95,8 @@ def test_update_of_the_whole_map_costs_the_c_point(suite: Path, tmp_path: Path, 
     assert grade(whole_map, "--testcases", suite, "--suite", "public") == 0
     out = capsys.readouterr().out
     assert "10/11" in out and "the first is scan 0 (log line 1): update x=0, y=0, width=60, height=60" in out
-    assert "beyond the cells this scan wrote; valid: a rectangle holding x " in out
+    assert "(yours covers x 0..59, y 0..59): the rectangle reaches beyond the cells the reference wrote" in out
+    assert "; valid: a rectangle holding x " in out and "(the cells the reference wrote)" in out
 
 
 def test_update_values_as_unsigned_bytes_are_accepted(suite: Path, tmp_path: Path, capsys) -> None:
@@ -92,7 +104,7 @@ def test_update_values_as_unsigned_bytes_are_accepted(suite: Path, tmp_path: Pat
         tmp_path, "unsigned.py", {"update.data = [grid_map[x, y]": "update.data = [int(grid_map[x, y]) % 256"}
     )
     assert grade(unsigned, "--testcases", suite, "--suite", "public") == 0
-    assert "11/11   grade C" in capsys.readouterr().out
+    assert public_total("11/11") in capsys.readouterr().out
 
 
 def test_submission_folder_may_import_its_own_modules(suite: Path, tmp_path: Path, capsys) -> None:
@@ -102,14 +114,14 @@ def test_submission_folder_may_import_its_own_modules(suite: Path, tmp_path: Pat
     )
     (folder / "geometry_help.py").write_text("from math import atan2, cos, sin  # noqa: F401\n")
     assert grade(folder, "--testcases", suite, "--suite", "public") == 0
-    assert "11/11   grade C" in capsys.readouterr().out
+    assert public_total("11/11") in capsys.readouterr().out
 
 
 def test_raw_course_log_is_graded_on_the_course_map(tmp_path: Path, capsys) -> None:
     log = tmp_path / "tiny_run.txt"
     write_log(log, small_records(2))
     assert grade(REFERENCE, "--cases", log) == 0
-    assert "tiny_run" in (out := capsys.readouterr().out) and "11/11   grade C" in out
+    assert "tiny_run" in (out := capsys.readouterr().out) and given_total("11/11") in out and "grade C" not in out
 
 
 def class_folder(root: Path) -> Path:
@@ -207,14 +219,30 @@ def test_feedback_pictures_show_expected_got_and_difference(suite: Path, tmp_pat
         "expected_map.png",
         "inflated_map.png",
         "inflated_map_difference.png",
+        "inflated_map_difference_zoom.png",
         "map.png",
         "map_difference.png",
+        "map_difference_zoom.png",
         "replay.html",
     ]
     expected = read_expected(suite / "public" / "public_1" / "expected")
-    assert np.array_equal(read_map_png(folder / "expected_map.png"), expected.c_map)
+    scale = picture_scale(expected.c_map.shape)  # 15 pixels a cell: the 60-cell map is 900 pixels wide
+    assert np.array_equal(read_map_png(folder / "expected_map.png")[::scale, ::scale], expected.c_map)
     assert (read_map_png(folder / "map.png") == -1).all()
     assert not (pictures / "mapping_assignment" / "hidden_1").exists()
+
+
+def test_the_kits_count_of_hidden_cases_is_the_repositorys() -> None:
+    hidden = [path for path in (REPO / "testcases" / "hidden").iterdir() if (path / "case.txt").is_file()]
+    assert config.COURSE_HIDDEN_CASES == len(hidden)
+
+
+def test_scan_limit_is_on_for_students_and_off_for_make_grade() -> None:
+    from grader.cli import build_parser
+
+    student = build_parser().parse_args(["grade", "mapping.py", "--suite", "public"])
+    assert student.scan_limit == config.default_scan_limit() > 0
+    assert "--scan-limit 0" in (REPO / "Makefile").read_text(encoding="utf-8").split("\ngrade:")[1].split("\n\n")[0]
 
 
 def test_case_directory_with_other_map_parameters(tmp_path: Path, capsys) -> None:
@@ -223,7 +251,7 @@ def test_case_directory_with_other_map_parameters(tmp_path: Path, capsys) -> Non
     params = MapParams("odom", 0.1, 40, 30, -2.0, -1.5, 0.3, 1)
     case = write_case(tmp_path / "cases" / "rotated", small_records(3), params)
     assert grade(REFERENCE, "--cases", case) == 0
-    assert "11/11   grade C" in capsys.readouterr().out
+    assert given_total("11/11") in capsys.readouterr().out
 
 
 def test_submission_right_in_tmp_is_graded(suite: Path, capsys) -> None:
@@ -233,7 +261,7 @@ def test_submission_right_in_tmp_is_graded(suite: Path, capsys) -> None:
         assert grade(loose, "--testcases", suite, "--suite", "public") == 0
     finally:
         loose.unlink()
-    assert "11/11   grade C" in capsys.readouterr().out
+    assert public_total("11/11") in capsys.readouterr().out
 
 
 def test_grader_failure_on_a_case_is_je_and_the_class_goes_on(

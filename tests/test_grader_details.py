@@ -9,11 +9,12 @@ import numpy as np
 
 from grader import config
 from grader.expected import Expected
-from grader.feedback import check_details, format_submission, score_summary
+from grader.feedback import check_details, score_summary
 from grader.gradescope_results import case_tests
 from grader.report import read_record, record, write_json
 from grader.results import CaseResult, CheckName, SubmissionResult
 from grader.scoring import UpdateSummary, score_maps
+from grader.table import format_submission
 from grader.verdict import Verdict
 
 SHAPE = (3, 4)  # height, width

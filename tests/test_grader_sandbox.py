@@ -7,6 +7,7 @@ those that need a path or a port of the test are written into tmp_path.
 from __future__ import annotations
 
 import os
+import re
 import socket
 import uuid
 from collections.abc import Callable
@@ -92,7 +93,9 @@ def test_fake_results_are_only_shown_as_output(grade: Callable[[Path], CaseResul
 def test_stdout_flood_is_stopped_and_cut(grade: Callable[[Path], CaseResult]) -> None:
     result = grade(GOLDEN / "run_time_error" / "floods_stdout.py")
     assert "MiB of output" in result.message
-    assert len(result.output) < 20_000 and "more bytes of output not kept" in result.output
+    assert len(result.output) < 20_000
+    summary = r"your code printed [\d,]+ lines \([\d.]+ MB\); the last (one is|\d+ are):\nspam spam "
+    assert re.match(summary, result.output), result.output
 
 
 def test_tle_by_cpu_and_by_wall_time_say_which(grade: Callable[[Path], CaseResult]) -> None:
@@ -100,6 +103,57 @@ def test_tle_by_cpu_and_by_wall_time_say_which(grade: Callable[[Path], CaseResul
     sleeping = grade(GOLDEN / "time_limit_exceeded" / "long_sleep.py")
     assert "CPU time" in spinning.message and "update_map on scan 0" in spinning.message
     assert "wall time" in sleeping.message
+
+
+def test_tle_of_the_whole_case_says_where_the_code_was_and_its_time_is_not_below_the_limit(
+    grade: Callable[[Path], CaseResult],
+) -> None:
+    spinning = grade(GOLDEN / "time_limit_exceeded" / "infinite_loop.py")
+    first = f"used more than {TEST_LIMITS.cpu_s:g} s of CPU time in update_map on scan 0; your code was in update_map ("
+    assert spinning.message.startswith(first)
+    lines = ('infinite_loop.py", line 9, in update_map', 'infinite_loop.py", line 10, in update_map')
+    assert any(line in spinning.message for line in lines) and "/tmp/submission" not in spinning.message
+    assert spinning.cpu_s >= TEST_LIMITS.cpu_s, "the time column shows less than the limit the message quotes"
+
+
+RUNAWAY = """
+class Mapping:
+    def __init__(self, unknown_space, free_space, c_space, occupied_space, radius, optional=None):
+        self.scans = 0
+
+    def update_map(self, grid_map, pose, scan):
+        self.scans += 1
+        if self.scans == 2:
+            self.walk()
+        return grid_map, None
+
+    def walk(self):
+        steps = 0
+        while True:
+            steps += 1
+
+    def inflate_map(self, grid_map):
+        return grid_map
+"""
+# A case limit far above the scan's: only the watch on one scan can stop the runaway before it.
+SCAN_LIMITS = TEST_LIMITS._replace(cpu_s=60.0, wall_s=120.0, scan_s=0.5)
+
+
+def test_a_runaway_scan_is_stopped_at_its_own_limit_naming_the_students_line(
+    cases: list[GradingCase], tmp_path: Path
+) -> None:
+    (tmp_path / "mapping.py").write_text(RUNAWAY, encoding="utf-8")
+    [submission] = find_submissions([tmp_path / "mapping.py"])
+    result = grade_case(submission, cases[0], GradeSettings(SCAN_LIMITS, False, secret_paths_for([submission], cases)))
+    assert result.verdict is Verdict.TLE and result.points == 0, result.message
+    first, *rest = result.message.splitlines()
+    assert first.startswith(f"stopped on scan 1 (log line 2) in walk ({tmp_path}/mapping.py, line 1")
+    assert first.endswith("this one scan used more than 0.5 s of CPU time")
+    assert "--scan-limit 0 lets it run on" in rest[0]
+    assert rest[1] == "your code was here (most recent call last):"
+    assert rest[2] == f'  File "{tmp_path}/mapping.py", line 9, in update_map' and rest[3] == "    self.walk()"
+    assert rest[4] in (f'  File "{tmp_path}/mapping.py", line {line}, in walk' for line in (14, 15))
+    assert result.cpu_s < SCAN_LIMITS.cpu_s
 
 
 def test_exit_at_import_says_where(grade: Callable[[Path], CaseResult]) -> None:

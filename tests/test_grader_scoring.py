@@ -82,8 +82,9 @@ def test_update_data_that_differs_from_the_map_is_invalid() -> None:
     data = after[2:4, 3:6].reshape(-1).copy()
     data[1] = -1
     reason = check(facts(3, 2, 3, 2, after, data))
-    assert "data differs from the map after this scan in 1 of 6 cells" in reason
-    assert "(first at cell (4, 2): data -1, map 0)" in reason
+    assert "update.data differs from the map after this scan in 1 of 6 cells" in reason
+    assert "(the first at cell (4, 2), update.data[1]: unknown in update.data, free in the map;" in reason
+    assert "-1" not in reason
 
 
 def test_update_claiming_a_difference_that_is_the_maps_value_is_a_false_report() -> None:
@@ -108,7 +109,7 @@ def test_update_missing_a_changed_cell_is_invalid() -> None:
 
 def test_update_of_the_whole_map_is_invalid() -> None:
     _, after = one_scan()
-    assert "beyond the cells this scan wrote" in check(facts(0, 0, 8, 6, after))
+    assert "beyond the cells the reference wrote in this scan" in check(facts(0, 0, 8, 6, after))
 
 
 def test_first_invalid_update_is_the_earliest_scan_whichever_check_finds_it() -> None:
@@ -125,7 +126,7 @@ def test_first_invalid_update_is_the_earliest_scan_whichever_check_finds_it() ->
     assert (summary.scans, summary.invalid) == (2, 2)
     assert summary.first is not None
     assert (summary.first.scan, summary.first.allowed) == (0, touched[0])
-    assert "beyond the cells this scan wrote" in summary.first.reason
+    assert "beyond the cells the reference wrote in this scan" in summary.first.reason
 
 
 def test_summary_against_other_bounds_judges_again() -> None:

@@ -1,17 +1,24 @@
-"""Never wait in silence: the watch on one scan, the stop report, the summary of what a run printed."""
+"""Never wait in silence: the watch on one scan, the stop report, the summary of what a run printed, progress."""
 
 from __future__ import annotations
 
+import io
 import os
 from pathlib import Path
 
 import numpy as np
 import pytest
+from grader_cases import TEST_LIMITS, small_records, write_case
 
+from conftest import REFERENCE
 from grader import child
+from grader.batch import Progress, grade_class
 from grader.captured_output import CapturedOutput
+from grader.grading import GradeSettings
 from grader.protocol import Collector
 from grader.scan_watch import RunWatch, process_cpu_seconds
+from grader.submissions import find_submissions
+from grader.suite import load_cases
 from mapping_assignment.run_facts import (
     FIRST_SCAN_PHASE,
     ChannelError,
@@ -171,3 +178,20 @@ def test_output_of_a_few_lines_is_shown_whole_and_a_flood_as_its_count_and_last_
     one_long_line = CapturedOutput(kept=100)
     one_long_line.take(b"x" * 5000)
     assert one_long_line.summary().splitlines()[0] == "your code printed 1 line (4.9 KB); the last one is:"
+
+
+def test_progress_on_a_terminal_shows_each_runs_scans_and_nothing_in_a_file(tmp_path: Path) -> None:
+    class Terminal(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    cases = load_cases([write_case(tmp_path / "public" / "turning", small_records(3))])
+    submissions = find_submissions([REFERENCE])
+    settings = GradeSettings(TEST_LIMITS, False, ())
+    terminal = Terminal()
+    grade_class(submissions, cases, settings, 1, progress=Progress(1, 1, terminal, interval_s=0.0))
+    shown = terminal.getvalue()
+    assert "turning scan 1/3" in shown and "turning scan 3/3" in shown and shown.endswith("\r\x1b[K")
+    log = io.StringIO()
+    grade_class(submissions, cases, settings, 1, progress=Progress(1, 1, log))
+    assert log.getvalue() == ""

@@ -109,7 +109,7 @@ def test_answer_holds_the_cases_expected_outputs(small_case: Path) -> None:
                 "max_y = max(y for _, y in written)": "max_y = grid_map.get_height() - 1",
             },
             10,
-            "the rectangle reaches beyond the cells this scan wrote",
+            "the rectangle reaches beyond the cells the reference wrote in this scan",
         ),
         ("unsigned_data", {"update.data = [grid_map[x, y]": "update.data = [int(grid_map[x, y]) % 256"}, 11, "C 1"),
         (

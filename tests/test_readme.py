@@ -123,8 +123,10 @@ def test_readme_grade_with_feedback_on_the_stub(tmp_path):
     command = RUN_HERE[3].replace("--feedback feedback", f"--feedback {tmp_path / 'feedback'}")
     finished = run(command)
     assert finished.returncode == 0, finished.stderr
-    assert "0/44" in finished.stdout and "grade F" in finished.stdout
-    assert (tmp_path / "feedback" / "mapping_assignment" / "square_room" / "map_difference.png").is_file()
+    assert "public cases: 0/44; the course grades 8 cases, 4 of them hidden" in finished.stdout
+    assert "grade F" not in finished.stdout  # the public cases alone are no grade
+    folder = tmp_path / "feedback" / "mapping_assignment" / "square_room"
+    assert (folder / "map_difference.png").is_file() and (folder / "map_difference_zoom.png").is_file()
 
 
 def test_readme_simulate_then_bag2txt_gives_the_same_log(tmp_path):

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import secrets
 import shutil
 import tempfile
@@ -28,6 +29,7 @@ from grader.cli import main
 from grader.feedback import write_pictures
 from grader.grading import GradeSettings, grade_case
 from grader.jail import SandboxMode, choose_mode
+from grader.limits import Limits
 from grader.results import CaseResult
 from grader.sandbox import PACKAGE_ROOT, SandboxError, refuse_readable_secrets
 from grader.sandbox_check import leftover_processes
@@ -92,14 +94,16 @@ def mode(request: pytest.FixtureRequest) -> SandboxMode:
 
 @pytest.fixture
 def run(mode: SandboxMode, cases: list[GradingCase], tmp_path: Path) -> Callable[..., CaseResult]:
-    """Grade the code ``text`` (a stub is appended) on a case; the run's leftovers fail the test."""
+    """Grade the code ``text`` (``stub`` is appended) on a case; the run's leftovers fail the test."""
 
-    def grade(text: str, case: int = 0, name: str = "mapping.py") -> CaseResult:
+    def grade(
+        text: str, case: int = 0, name: str = "mapping.py", limits: Limits = TEST_LIMITS, stub: str = PROBE_STUB
+    ) -> CaseResult:
         folder = tmp_path / f"submission_{secrets.token_hex(4)}"
         folder.mkdir()
-        (folder / name).write_text(text + PROBE_STUB, encoding="utf-8")
+        (folder / name).write_text(text + stub, encoding="utf-8")
         [submission] = find_submissions([folder / name])
-        settings = GradeSettings(TEST_LIMITS, False, secret_paths_for([submission], cases), mode)
+        settings = GradeSettings(limits, False, secret_paths_for([submission], cases), mode)
         result = grade_case(submission, cases[case], settings)
         return result
 
@@ -211,6 +215,51 @@ def test_forged_deeply_nested_and_huge_integer_frames_are_the_submissions_rte(
         result = run((GOLDEN / "run_time_error" / name).read_text(encoding="utf-8").split("class Mapping")[0])
         assert result.verdict is Verdict.RTE and result.points == 0, result.message
         assert "Traceback" not in result.message and "corrupted" in result.message
+
+
+# Spins in its first update_map; with ``{ignore}`` it first turns the grader's question away.
+SPINNER = """import signal
+
+
+def spin():
+    {ignore}
+    while True:
+        pass
+
+
+class Mapping:
+    def __init__(self, unknown_space, free_space, c_space, occupied_space, radius, optional=None):
+        pass
+
+    def update_map(self, grid_map, pose, scan):
+        spin()
+
+    def inflate_map(self, grid_map):
+        return grid_map
+"""
+# Far above the scan's limit: only the watch on one scan stops the spinner in time.
+SCAN_LIMITS = TEST_LIMITS._replace(cpu_s=60.0, wall_s=120.0, scan_s=0.5)
+
+
+def test_a_runaway_scan_is_stopped_and_says_where_even_when_it_turns_the_question_away(
+    run: Callable[..., CaseResult],
+) -> None:
+    told = run(SPINNER.format(ignore="pass"), limits=SCAN_LIMITS, stub="")
+    assert told.verdict is Verdict.TLE and told.points == 0, told.message
+    assert "stopped on scan 0 (log line 1) in spin (" in told.message
+    assert re.search(r"mapping\.py, line [67]\): this one scan used more than 0\.5 s of CPU time", told.message)
+    assert_nothing_left(told)
+    deaf = run(SPINNER.format(ignore="signal.signal(signal.SIGUSR1, signal.SIG_IGN)"), limits=SCAN_LIMITS, stub="")
+    assert deaf.verdict is Verdict.TLE and deaf.points == 0, deaf.message
+    assert "stopped on scan 0 (log line 1): this one scan used more than 0.5 s" in deaf.message
+    assert "where it was is not known: it did not answer the grader within 1 s" in deaf.message
+    assert_nothing_left(deaf)
+
+
+def test_a_stop_report_the_grader_did_not_ask_for_is_the_submissions_rte(run: Callable[..., CaseResult]) -> None:
+    result = run("import os, signal\nos.kill(os.getpid(), signal.SIGUSR1)\n")
+    assert result.verdict is Verdict.RTE and result.points == 0, result.message
+    assert "says the run was stopped, but nothing stopped it" in result.message
 
 
 @pytest.fixture

@@ -35,6 +35,10 @@ FAST_REFERENCE = REPO / "reference" / "fast.py"
 PUBLIC = sorted(p.name for p in (REPO / "testcases" / "public").iterdir() if (p / "case.txt").is_file())
 HIDDEN = REPO / "testcases" / "hidden"
 FULL_MARKS = POINTS_PER_CASE * len(PUBLIC)
+HIDDEN_CASES = sum(1 for p in HIDDEN.iterdir() if (p / "case.txt").is_file())
+# The line under make test's table: the public cases are no grade, and the kit says what the course grades.
+COURSE_CASES = len(PUBLIC) + HIDDEN_CASES
+PUBLIC_TOTAL = f"public cases: {{}}; the course grades {COURSE_CASES} cases, {HIDDEN_CASES} of them hidden"
 # Lines only a solution has: one of the readable reference, two of the vectorised one.
 SOLUTION_LINES = (
     (REFERENCE, "for x, y in self.raytrace(robot_cell, end_cell):"),
@@ -84,7 +88,7 @@ GRADER = [
         for name in (
             "cli config scoring child child_limits sandbox jail cgroup uid_sandbox sandbox_check "
             "sandbox_probes limits protocol monitor feedback report results suite submissions grading batch verdict "
-            "expected gradescope_results child_pool"
+            "expected gradescope_results child_pool captured_output difference_pictures run_failure scan_watch table"
         ).split()
     ),
 ]
@@ -229,13 +233,14 @@ def test_make_test_scores_the_stub_zero_and_the_reference_full_marks(
     kit = unzip(given_zip, tmp_path)
     stub = make(kit, "test", venv=kit_venv)
     assert stub.returncode == 0, stub.stderr
-    assert re.search(rf"total\s+0/{FULL_MARKS}\s+grade F", stub.stdout), stub.stdout
+    assert re.search(rf"public cases\s+0/{FULL_MARKS}\n", stub.stdout), stub.stdout
+    assert PUBLIC_TOTAL.format(f"0/{FULL_MARKS}") in stub.stdout and "grade F" not in stub.stdout
     assert all(re.search(rf"{case}\s+WA\s+0\s+0\s+0/", stub.stdout) for case in PUBLIC)
     assert "raytrace check" not in stub.stdout
     shutil.copyfile(REFERENCE, kit / "mapping_assignment" / "mapping.py")
     reference = make(kit, "test", venv=kit_venv)
     assert reference.returncode == 0, reference.stderr
-    assert re.search(rf"total\s+{FULL_MARKS}/{FULL_MARKS}\s+grade C", reference.stdout), reference.stdout
+    assert PUBLIC_TOTAL.format(f"{FULL_MARKS}/{FULL_MARKS}") in reference.stdout, reference.stdout
     assert all(re.search(rf"{case}\s+AC\s+10\s+1\s+11/11", reference.stdout) for case in PUBLIC)
 
 
@@ -266,7 +271,7 @@ def test_raytrace_stub_kit_checks_raytrace_in_make_test(stub_zip: Path, tmp_path
     table, _, check = stub.stdout.partition(
         "raytrace check (mapping_assignment/mapping.py, against the course's algorithm)"
     )
-    assert re.search(rf"total\s+0/{FULL_MARKS}\s+grade F", table) and "sandbox:" in table
+    assert PUBLIC_TOTAL.format(f"0/{FULL_MARKS}") in table and "sandbox:" in table
     assert check.startswith(": not written yet") and "raytrace(start, end) is not written yet" in check
 
 

@@ -1,0 +1,123 @@
+"""The terminal table of a submission: its cases, its total, and what failed in each case that is not AC.
+
+The total says what it is worth (``CaseSelection``): a grade only for the
+course's cases, public and hidden; for the public cases alone, or cases
+named one by one, how many cases the course grades and no grade. What a
+case printed is shown as the grader summarised it (``CaseResult.output``).
+"""
+
+from __future__ import annotations
+
+from typing import Literal, NamedTuple
+
+from . import config
+from .results import CaseResult, SubmissionResult
+from .verdict import Verdict
+
+__all__ = ["COURSE_CASES", "CaseSelection", "format_submission", "format_summary_line", "sandbox_text"]
+
+
+class CaseSelection(NamedTuple):
+    """Which cases a run graded, so that its total says what it is worth.
+
+    ``course``: the course's cases, public and hidden (a grade); ``public``
+    or ``hidden``: one suite of them; ``given``: the cases named on the
+    command line. ``course_cases`` and ``hidden_cases`` are what the course
+    grades, for the others' line.
+
+    >>> CaseSelection("public", 8, 4).total_line("44/44")
+    'public cases: 44/44; the course grades 8 cases, 4 of them hidden'
+    """
+
+    kind: Literal["course", "public", "hidden", "given"]
+    course_cases: int = 0
+    hidden_cases: int = 0
+
+    @property
+    def graded(self) -> bool:
+        """Whether the total is a grade."""
+        return self.kind == "course"
+
+    @property
+    def label(self) -> str:
+        return {"course": "total", "public": "public cases", "hidden": "hidden cases"}.get(self.kind, "cases given")
+
+    def total_line(self, points: str) -> str:
+        """The line that says what a total of ``points`` is (every kind but ``course``, whose line is its grade)."""
+        course = f"the course grades {self.course_cases} cases, {self.hidden_cases} of them hidden"
+        if self.kind == "given":
+            return f"{self.label}: {points}; no grade from a part of the cases ({course})"
+        return f"{self.label}: {points}; {course}"
+
+
+COURSE_CASES = CaseSelection("course")
+
+
+def sandbox_text(isolation: dict[str, object]) -> str:
+    """The table's footer line: which sandbox mode ran, and what held."""
+    if not isolation:
+        return "sandbox: no run started"
+    if "mode" not in isolation:
+        return "sandbox: " + "; ".join(f"{key} {value}" for key, value in isolation.items())
+    parts = [f"{isolation.get('mode')}"]
+    for key in ("user", "namespaces", "files", "memory"):
+        if key in isolation:
+            parts.append(f"{key} {isolation[key]}")
+    if isolation.get("limits", "all set") != "all set":
+        parts.append(f"resource limits {isolation.get('limits')}")
+    return "sandbox: " + "; ".join(parts)
+
+
+def _case_row(case: CaseResult) -> str:
+    return (
+        f"  {case.name:<20} {case.verdict.value:<7} {case.e:>3} {case.c:>3} "
+        f"{f'{case.points}/{case.max_points}':>7} {case.cpu_s:>8.2f} s"
+    )
+
+
+def _output_lines(output: str) -> list[str]:
+    """The output as the table shows it; a record of an older grader may hold more lines, which are counted."""
+    lines = output.splitlines()
+    limit = config.OUTPUT_LINES_SHOWN + 1  # a summary's header and its lines, or all of a short output
+    if len(lines) > limit:
+        lines = [
+            f"... {len(lines) - config.OUTPUT_TAIL_LINES} earlier lines not shown",
+            *lines[-config.OUTPUT_TAIL_LINES :],
+        ]
+    return lines
+
+
+def format_submission(
+    result: SubmissionResult, verbose_sandbox: bool = True, selection: CaseSelection = COURSE_CASES
+) -> str:
+    """The terminal table of a submission, its total (and grade, for the course's cases), then what failed."""
+    width = max([20, *(len(case.name) for case in result.cases)])
+    lines = [f"{result.submission}: {result.path}" + (" (unchanged since the last run)" if result.reused else "")]
+    lines.append(f"  {'case':<{width}} verdict   E   C  points       time")
+    for case in result.cases:
+        lines.append(_case_row(case._replace(name=f"{case.name:<{width}}")))
+    total = f"{result.total}/{result.max}"
+    grade = f"   grade {result.grade}" if selection.graded else ""
+    lines.append(f"  {selection.label:<{width}} {'':<7} {'':>3} {'':>3} {total:>7}{grade}")
+    if not selection.graded:
+        lines.append(selection.total_line(total))
+    for case in result.cases:
+        if case.verdict is Verdict.AC:
+            continue
+        lines.append(f"{case.name}: {case.verdict.value} ({case.verdict.meaning})")
+        lines.extend(f"  {text}" for text in case.message.splitlines() if text.strip())
+        lines.extend(f"  {text}" for text in case.detail_lines())
+        if case.output.strip():
+            lines.append("  output:")
+            lines.extend(f"    | {text}" for text in _output_lines(case.output))
+    if verbose_sandbox:
+        lines.append(sandbox_text(result.sandbox))
+    return "\n".join(lines)
+
+
+def format_summary_line(result: SubmissionResult, selection: CaseSelection = COURSE_CASES) -> str:
+    """One line per student, for a class."""
+    verdicts = " ".join(case.verdict.value for case in result.cases)
+    note = " (unchanged)" if result.reused else ""
+    grade = f"grade {result.grade}" if selection.graded else selection.label
+    return f"{result.submission:<24} {result.total:>4}/{result.max:<4} {grade}  {verdicts}{note}"
