@@ -14,15 +14,18 @@ from __future__ import annotations
 
 import threading
 import traceback
+from collections.abc import Callable
 
 from mapping_assignment.replay import MAX_RECORDED_CHANGES, ReplayInput
+from mapping_assignment.run_facts import ScanFrame
 
 from . import config
-from .feedback import check_details, first_difference_detail, printable, replay_input, score_summary
+from .feedback import check_details, first_difference_found, printable, replay_input, score_summary
 from .monitor import RunStatus, SandboxRun
 from .noise_grading import grade_noise_case, noise_case_result
 from .results import AnyCaseResult, CaseMaps, CaseResult, Detail
-from .run_judging import REFUSED_HIDDEN, GradeSettings, clean_paths, failure_verdict, refuses_hidden
+from .run_failure import failure_verdict
+from .run_judging import REFUSED_HIDDEN, GradeSettings, refuses_hidden
 from .sandbox import run_in_sandbox
 from .scoring import Checks, MapScore, ScanChecker, score_maps
 from .submissions import Submission
@@ -32,6 +35,7 @@ from .verdict import Verdict
 __all__ = [
     "REFUSED_HIDDEN",
     "GradeSettings",
+    "ScanProgress",
     "case_result",
     "grade_case",
     "judge_error",
@@ -39,6 +43,8 @@ __all__ = [
 ]
 
 _NOT_RUN = Checks(None, None, None)
+# Told after every scan a run reports: the scans reported so far and the case's number of scans.
+ScanProgress = Callable[[int, int], None]
 
 
 def case_result(
@@ -70,7 +76,7 @@ def case_result(
         wall_s=run.wall_s if run is not None else 0.0,
         message=printable(message),
         details=tuple(detail._replace(text=printable(detail.text)) for detail in details),
-        output=printable(run.output) if run is not None else "",
+        output=printable(run.output_summary) if run is not None else "",
         maps=maps,
         isolation=dict(run.isolation) if run is not None and run.isolation is not None else None,
         replay=replay,
@@ -122,16 +128,18 @@ def grade_case(
     case: GradingCase,
     settings: GradeSettings,
     cancel: threading.Event | None = None,
+    progress: ScanProgress | None = None,
 ) -> AnyCaseResult:
     """Run ``submission`` on ``case`` and judge it; a grader failure becomes a JE result.
 
     A case of the noise level is judged by ``grader.noise_grading``, its
-    result a ``NoiseCaseResult``.
+    result a ``NoiseCaseResult``. ``progress`` is told of every scan the
+    run reports.
     """
     try:
         if case.noise is not None:
             return grade_noise_case(submission, case, settings, cancel)
-        return _grade(submission, case, settings, cancel)
+        return _grade(submission, case, settings, cancel, progress)
     except Exception as error:
         return judge_error(case, settings, error)
 
@@ -141,6 +149,7 @@ def _grade(
     case: GradingCase,
     settings: GradeSettings,
     cancel: threading.Event | None,
+    progress: ScanProgress | None,
 ) -> CaseResult:
     if submission.files is None:
         return _result(case, Verdict.RTE, submission.problem, settings)
@@ -155,19 +164,25 @@ def _grade(
     ships_changes = outputs.done() and outputs.exception() is None and outputs.result().changes is not None
     recording = not case.hidden and (settings.replays or ships_changes)
     checker = ScanChecker(shape, history=MAX_RECORDED_CHANGES if recording else 0)
+    scans = len(case.case.records)
+
+    def take_scan(frame: ScanFrame) -> None:
+        checker.add(frame)
+        if progress is not None:
+            progress(checker.scans, scans)
+
     run = run_in_sandbox(
         submission.files,
         case.case,
         params.width * params.height,
-        checker.add,
+        take_scan,
         settings.limits,
         mode,
         cancel,
     )
     title = f"{submission.name}: {submission.path.name} on {case.name}"
     if run.status is not RunStatus.DONE or run.done is None:
-        verdict, message = failure_verdict(run, settings.limits)
-        message = clean_paths(message, run, submission)
+        verdict, message = failure_verdict(run, settings.limits, case.lines, str(submission.folder))
         note = f"partial: {verdict.value} ({verdict.meaning}) after {checker.scans} scans; this replay shows them"
         replay = _replay(case, checker, title, [note]) if settings.replays else None
         return _result(case, verdict, message, settings, run, replay=replay)
@@ -180,12 +195,13 @@ def _grade(
     first = None
     recorded = checker.recorded()
     if verdict is Verdict.WA and expected.changes is not None and recorded is not None:
-        first = first_difference_detail(case.case, expected.changes, recorded, updates.first)
-    details = check_details(score, case.lines, first)
+        first = first_difference_found(case.case, expected.changes, recorded, updates.first)
+    details = check_details(score, case.lines, first.detail if first is not None else None)
     message = score_summary(score)
     maps = replay = None
     if verdict is Verdict.WA:
-        maps = CaseMaps(expected.c_map, checker.cells.copy(), expected.inflated, inflated)
+        focus = first.cell if first is not None else None
+        maps = CaseMaps(expected.c_map, checker.cells.copy(), expected.inflated, inflated, focus)
         replay = _replay(case, checker, title, []) if settings.replays else None
     return _result(case, verdict, message, settings, run, score, details, maps, replay)
 

@@ -30,7 +30,8 @@ from .noise_feedback import points_text
 from .noise_score import NoiseScore, noise_points, score_noisy_map
 from .noise_truth import NoiseBands
 from .results import NoiseCaseResult, NoiseMaps
-from .run_judging import REFUSED_HIDDEN, GradeSettings, clean_paths, failure_verdict, refuses_hidden
+from .run_failure import failure_verdict
+from .run_judging import REFUSED_HIDDEN, GradeSettings, refuses_hidden
 from .sandbox import SubmissionFiles, run_in_sandbox
 from .scoring import ScanChecker, UpdateSummary
 from .submissions import Submission
@@ -170,8 +171,8 @@ def grade_noise_case(
     if run.status is RunStatus.FAILED and run.fail is not None and run.fail.kind == "missing":
         return noise_case_result(case, Verdict.WA, NOT_TAKEN, run, taken=False, hidden_policy=policy)
     if run.status is not RunStatus.DONE or run.done is None:
-        verdict, message = failure_verdict(run, settings.limits)
-        return noise_case_result(case, verdict, clean_paths(message, run, submission), run, hidden_policy=policy)
+        verdict, message = failure_verdict(run, settings.limits, case.lines, str(submission.folder))
+        return noise_case_result(case, verdict, message, run, hidden_policy=policy)
     expected = case.expected
     updates = checker.summary(expected.touched_bounds)
     updates_valid = updates.invalid == 0 and updates.scans == len(expected.touched_bounds)

@@ -235,7 +235,9 @@ def test_cli_reports_the_level_on_its_own_lines_and_draws_it(students, short_sui
     out.mkdir()
     assert main(["grade", *map(str, arguments), "--feedback", str(tmp_path / "feedback"), "--jobs", "2"]) == 0
     text = capsys.readouterr().out
-    assert "11/11   grade C" in text and "noise level (an extension: not part of the total or the grade)" in text
+    # Cases named one by one: the total is printed without a grade.
+    assert "cases given: 11/11; no grade from a part of the cases" in text and "grade C" not in text
+    assert "noise level (an extension: not part of the total or the grade)" in text
     assert "noise total" in text and "10/10" in text and "precision" in text and "recall" in text
     assert json.loads((out / "r.json").read_text())["total"] == 11
     assert "short_noise_public (noise)" in (out / "g.csv").read_text()
