@@ -7,6 +7,8 @@ INSTALLED := $(VENV)/.installed
 # The case `make run` draws: CASE=..., else the course-like public case, else the course's first stage.
 CASE ?= $(firstword $(wildcard testcases/public/square_room) $(wildcard testcases/public/*) $(wildcard ../shared/dd2410/txt/stage_1.txt))
 MAPPING ?= mapping_assignment/mapping.py
+# make run SCANS=37: only the case's first 37 scans. CASE may be a public case's name (CASE=square_room).
+SCANS ?=
 # make run BAG=1: also a ROS 2 bag of the run in maps/<case>/run/ (BAG=path: there; a path ending in .bag: ROS 1);
 # SAVE_MAP=1: also nav2 map files maps/<case>/map.yaml + map.pgm and map_inflated.* (SAVE_MAP=prefix: there).
 BAG ?=
@@ -32,11 +34,11 @@ $(INSTALLED): pyproject.toml
 
 run: $(INSTALLED)
 	@if [ -z "$(CASE)" ]; then echo "make run: no case found; give one: make run CASE=path/to/case"; exit 2; fi
-	$(PY) -m mapping_assignment $(CASE) --mapping $(MAPPING) $(call ros_option,--bag,$(BAG)) $(call ros_option,--save-map,$(SAVE_MAP))
+	$(PY) -m mapping_assignment $(CASE) --mapping $(MAPPING) $(if $(SCANS),--scans $(SCANS)) $(call ros_option,--bag,$(BAG)) $(call ros_option,--save-map,$(SAVE_MAP))
 
-# Students: grade mapping_assignment/mapping.py (or MAPPING=...) on the public cases.
+# Students: grade mapping_assignment/mapping.py (or MAPPING=...) on the public cases, or on CASE=... alone.
 test: $(INSTALLED)
-	$(PY) -m grader grade $(MAPPING) --suite public
+	$(PY) -m grader grade $(MAPPING) $(if $(filter command line environment,$(origin CASE)),--cases $(CASE),--suite public)
 
 # Staff: grade one submission or a class on every case, by the course's rule: the CPU limit of the whole
 # case, with no limit on one scan (make test stops a scan after a few seconds and says where its code was).

@@ -113,7 +113,8 @@ def _occupancy_text(difference: MapDifference) -> str:
     if difference.shape is not None:
         return f"E: {_size_text(difference.shape)}, so its occupied cells cannot be the reference's"
     cells = "; ".join(f"({x}, {y}) should {'' if want else 'not '}be occupied" for x, y, want, _ in difference.first)
-    return f"E: the occupied cells differ from the reference's in {difference.count} cells (first: {cells})"
+    count = f"{difference.count} cell" + ("" if difference.count == 1 else "s")
+    return f"E: the occupied cells differ from the reference's in {count} (first: {cells})"
 
 
 def _problem_text(problem: UpdateProblem, lines: Sequence[int]) -> str:

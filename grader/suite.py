@@ -32,7 +32,7 @@ from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 from typing import NamedTuple
 
-from mapping_assignment.case import Case, CaseError, load_case
+from mapping_assignment.case import Case, CaseError, find_case, load_case
 from mapping_assignment.course_log import LogFormatError
 
 from . import config
@@ -113,7 +113,11 @@ def find_case_paths(paths: Sequence[Path] | None, suite: str, testcases: Path, n
     """
     if paths:
         found: list[Path] = []
-        for path in paths:
+        for given in paths:
+            try:
+                path = find_case(given, testcases)  # a public case may be given by its name alone
+            except CaseError as error:
+                raise SuiteError(str(error)) from None
             if _is_case_dir(path) or path.is_file():
                 found.append(path)
             elif path.is_dir():

@@ -16,11 +16,21 @@ from typing import NamedTuple
 
 from .course_log import ScanRecord, parse_log
 
-__all__ = ["COURSE_PARAMS", "Case", "CaseError", "MapParams", "load_case", "params_to_json"]
+__all__ = [
+    "COURSE_PARAMS",
+    "PUBLIC_SUITES",
+    "Case",
+    "CaseError",
+    "MapParams",
+    "find_case",
+    "load_case",
+    "params_to_json",
+]
 
 LOG_NAME = "case.txt"
 PARAMS_NAME = "case.json"
 DESCRIPTION_NAME = "description.txt"
+PUBLIC_SUITES = ("public", "noise_public")  # where a case given by its name alone is looked for
 
 
 class MapParams(NamedTuple):
@@ -69,6 +79,23 @@ def load_case(path: str | os.PathLike[str]) -> Case:
     if path.is_file():
         return Case(path.stem, path, COURSE_PARAMS, parse_log(path), "")
     raise CaseError(f"{path}: no such case (give a course log .txt or a case directory)")
+
+
+def find_case(given: str | os.PathLike[str], testcases: str | os.PathLike[str] = "testcases") -> Path:
+    """The case ``given`` names: a path, or the name of a public case (``square_room``).
+
+    Raises ``CaseError`` for neither, listing the public cases there are.
+    """
+    path = Path(given)
+    if path.exists() or len(path.parts) != 1:
+        return path
+    suites = [Path(testcases) / suite for suite in PUBLIC_SUITES]
+    for suite in suites:
+        if (suite / path / LOG_NAME).is_file():
+            return suite / path
+    names = sorted(p.name for suite in suites if suite.is_dir() for p in suite.iterdir() if (p / LOG_NAME).is_file())
+    listed = ", ".join(names) if names else f"none in {', '.join(map(str, suites))}"
+    raise CaseError(f"{given}: no such case; the public cases are: {listed} (or give a case directory or a .txt log)")
 
 
 def read_params(path: Path) -> MapParams:

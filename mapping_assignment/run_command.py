@@ -20,15 +20,18 @@ import time
 from pathlib import Path
 from typing import Any, TextIO
 
-from .case import CaseError, load_case
+from .case import CaseError, find_case, load_case
 from .course_log import LogFormatError
+from .grid_map import GridMap
 from .render import write_map_png
 from .replay import REPLAY_NAME, ReplayRecorder, write_replay
 from .ros_outputs import RosOutputError, RosOutputs, add_ros_options
 from .runner import grid_cells, run_case
 from .submission import SubmissionError, load_submission, make_mapping
 
-__all__ = ["STUB_PATH", "build_parser", "main"]
+__all__ = ["PARTIAL_MAP", "STUB_PATH", "build_parser", "main"]
+
+PARTIAL_MAP = "partial_map.png"  # the map after the last scan that worked, when a later one failed
 
 STUB_PATH = Path(__file__).with_name("mapping.py")
 
@@ -53,15 +56,42 @@ class _Progress:
             self.stream.flush()
 
 
+def _scan_count(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, not {text}")
+    return value
+
+
+def _partial_map(out: Path, last: list[Any]) -> None:
+    """A failed run leaves no maps of an earlier one: only the map after its last good scan, named as partial."""
+    for name in ("map.png", "inflated_map.png", PARTIAL_MAP):
+        (out / name).unlink(missing_ok=True)
+    if not last:
+        return
+    index, cells = last
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        write_map_png(out / PARTIAL_MAP, cells)
+    except ValueError:
+        return  # no map to draw (no cell at all)
+    print(f"partial map, after scan {index} (the last that worked): {out / PARTIAL_MAP}", file=sys.stderr)
+    print(
+        f"to run only the scans before the failure: add --scans {index + 1} (make run SCANS={index + 1})",
+        file=sys.stderr,
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m mapping_assignment",
         description="Run a mapping.py on a case and draw map.png and inflated_map.png.",
     )
-    parser.add_argument("case", type=Path, help="a course log (.txt) or a case directory")
+    parser.add_argument("case", type=Path, help="a course log (.txt), a case directory, or a public case's name")
     parser.add_argument("--mapping", type=Path, default=STUB_PATH, help="the mapping.py to run (default: %(default)s)")
     parser.add_argument("--out", type=Path, help="where to write the maps (default: maps/<case name>/)")
     parser.add_argument("--optional", help="passed as the 'optional' argument of Mapping(...)")
+    parser.add_argument("--scans", type=_scan_count, metavar="N", help="run only the first N scans of the case")
     add_ros_options(parser)
     return parser
 
@@ -70,10 +100,12 @@ def main(argv: list[str] | None = None) -> int:
     """Exit code 0 on success, 1 when the submission failed, 2 for bad input or an output it cannot write."""
     args = build_parser().parse_args(argv)
     try:
-        case = load_case(args.case)
+        case = load_case(find_case(args.case))
     except (CaseError, LogFormatError, OSError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
+    if args.scans is not None:
+        case = case._replace(records=case.records[: args.scans])
     if not args.mapping.is_file():
         print(f"error: {args.mapping}: no such file", file=sys.stderr)
         return 2
@@ -85,10 +117,13 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     progress = _Progress(len(case.records), sys.stderr)
     recorder = ReplayRecorder(case.params)
+    last: list[Any] = []  # the map the last scan returned, for a partial map when a later one fails
 
     def on_scan(index: int, grid_map: Any, update: Any) -> None:
         progress(index, grid_map, update)
         recorder(index, grid_map, update)
+        if isinstance(grid_map, GridMap):  # a copy: the scan that fails may have written half its cells first
+            last[:] = [index, grid_map.cells().copy()]
 
     title = f"{args.mapping.name} on {case.name}"
     started = time.perf_counter()
@@ -101,6 +136,7 @@ def main(argv: list[str] | None = None) -> int:
     except SubmissionError as error:
         progress.clear()
         print(f"{args.mapping} failed in {error.phase}:\n{error.details}", file=sys.stderr)
+        _partial_map(out, last)
         if recorder.recorder.scans:
             out.mkdir(parents=True, exist_ok=True)
             note = f"partial: {args.mapping.name} failed in {error.phase}; this replay shows the scans before"
@@ -109,6 +145,7 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     progress.clear()
     out.mkdir(parents=True, exist_ok=True)
+    (out / PARTIAL_MAP).unlink(missing_ok=True)
     write_map_png(out / "map.png", cells)
     write_map_png(out / "inflated_map.png", inflated)
     first = write_replay(out / REPLAY_NAME, recorder.replay(case, title))

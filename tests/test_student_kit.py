@@ -357,7 +357,7 @@ def test_readme_and_makefile_follow_the_variant(given_zip: Path, stub_zip: Path)
             assert f"({colour[0]}, {colour[1]}, {colour[2]})" in readme
         assert "make test-noise" in readme and all(f"| `{case}` |" in readme for case in NOISE_PUBLIC)
         assert "--suite noise --testcases testcases" in makefile
-        assert "--suite public --testcases testcases" in makefile and "-m venv" in makefile
+        assert "--suite public) --testcases testcases" in makefile and "-m venv" in makefile
         assert "rosbags" not in files[f"{KIT}/requirements.txt"].decode("utf-8")
     assert "## Raytrace" not in given[f"{KIT}/README.md"].decode("utf-8")
     assert "raytrace_check" not in given[f"{KIT}/Makefile"].decode("utf-8")

@@ -9,6 +9,8 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 CASE ?= testcases/public/{{run_case}}
 MAPPING ?= mapping_assignment/mapping.py
+# make run SCANS=37: only the case's first 37 scans; CASE=square_room: a public case by its name.
+SCANS ?=
 # make test FEEDBACK=feedback: pictures of every failing case in feedback/
 FEEDBACK ?=
 
@@ -23,10 +25,11 @@ setup:
 		$(PY) -m pip install --quiet --upgrade pip && $(PY) -m pip install --quiet -r requirements.txt; }
 
 run: setup
-	$(PY) -m mapping_assignment $(CASE) --mapping $(MAPPING)
+	$(PY) -m mapping_assignment $(CASE) --mapping $(MAPPING) $(if $(SCANS),--scans $(SCANS))
 
+# make test CASE=square_room (or a path): that case alone; without CASE, every public case.
 test: setup
-	$(PY) -m grader grade $(MAPPING) --suite public --testcases testcases $(if $(FEEDBACK),--feedback $(FEEDBACK))
+	$(PY) -m grader grade $(MAPPING) $(if $(filter command line environment,$(origin CASE)),--cases $(CASE),--suite public) --testcases testcases $(if $(FEEDBACK),--feedback $(FEEDBACK))
 @@if raytrace=stub
 	$(PY) -m mapping_assignment.raytrace_check --mapping $(MAPPING)
 @@end
