@@ -33,6 +33,7 @@ test: setup
 @@if raytrace=stub
 	$(PY) -m mapping_assignment.raytrace_check --mapping $(MAPPING)
 @@end
+	@grep -q "class CountingMapping" $(MAPPING) && echo "the noise level (optional, its own points): make test-noise grades your CountingMapping" || true
 
 # The noise level (optional): your CountingMapping on the noisy public cases, scored against their truth.
 test-noise: setup
