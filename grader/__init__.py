@@ -1,4 +1,4 @@
-"""The staff's side of the mapping assignment kit: the reference solution and the grader.
+"""The staff's side of the mapping assignment kit: the grader (the solutions are in ``reference/``).
 
 ``python -m grader grade SUBMISSION...`` runs each submission in a sandbox
 on the cases of ``testcases/`` (or those given), scores it as the course's
@@ -9,15 +9,18 @@ truth, apart from the course's points (``grader.noise_grading``).
 
 __all__ = [
     "batch",
-    "channel",
+    "captured_output",
+    "cgroup",
     "child",
+    "child_limits",
     "cli",
     "config",
+    "difference_pictures",
     "expected",
     "feedback",
     "gradescope_results",
     "grading",
-    "isolation",
+    "jail",
     "limits",
     "monitor",
     "noise_feedback",
@@ -27,10 +30,16 @@ __all__ = [
     "protocol",
     "report",
     "results",
+    "run_failure",
     "run_judging",
     "sandbox",
+    "sandbox_check",
+    "sandbox_probes",
+    "scan_watch",
     "scoring",
     "submissions",
     "suite",
+    "table",
+    "uid_sandbox",
     "verdict",
 ]

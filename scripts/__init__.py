@@ -1,3 +1,13 @@
 """Tools that make data for the kit: bag import and export, the LIDAR simulator, case generation."""
 
-__all__ = ["recording", "simulate"]
+__all__ = [
+    "bag2txt",
+    "bag_writer",
+    "case_dirs",
+    "make_noise_testcases",
+    "make_testcases",
+    "readme_pictures",
+    "recording",
+    "reference_changes",
+    "simulate",
+]
