@@ -75,6 +75,11 @@ class Mapping:
         from start to end, including start and excluding end.
         start = (x, y) grid map index
         end = (x, y) grid map index
+
+        Where the line runs exactly through the corner of two cells (the
+        error term is 0), the traversal also lists the cell beside it in x:
+        so it returns one extra cell for every such tie, and
+        raytrace((0, 0), (2, 2)) gives 6 cells, not 4.
         """
         (start_x, start_y) = start
         (end_x, end_y) = end
@@ -115,7 +120,7 @@ class Mapping:
         if value not in self.allowed_values_in_map.values():
             raise Exception("{0} is not an allowed value to be added to the map. "
                             .format(value) + "Allowed values are: {0}. "
-                            .format(self.allowed_values_in_map.keys()) +
+                            .format(", ".join(self.allowed_values_in_map.keys())) +
                             "Which can be found in the '__init__' function.")
 
         if self.is_in_bounds(grid_map, x, y):
@@ -133,42 +138,12 @@ class Mapping:
     def update_map(self, grid_map, pose, scan):
         """Updates the grid_map with the data from the laser scan and the pose.
 
-        For E:
-            Update the grid_map with self.occupied_space.
-
-            Return the updated grid_map.
-
-            You should use:
-                self.occupied_space  # For occupied space
-
-                You can use the function add_to_map to be sure that you add
-                values correctly to the map.
-
-                You can use the function is_in_bounds to check if a coordinate
-                is inside the map.
-
-        For C:
-            Update the grid_map with self.occupied_space and self.free_space. Use
-            the raytracing function found in this file to calculate free space.
-
-            You should also fill in the update (OccupancyGridUpdate()) found at
-            the bottom of this function. It should contain only the rectangle area
-            of the grid_map which has been updated.
-
-            Return both the updated grid_map and the update.
-
-            You should use:
-                self.occupied_space  # For occupied space
-                self.free_space      # For free space
-
-                To calculate the free space you should use the raytracing function
-                found in this file.
-
-                You can use the function add_to_map to be sure that you add
-                values correctly to the map.
-
-                You can use the function is_in_bounds to check if a coordinate
-                is inside the map.
+        The steps below are the task: E is steps 1 to 5 (the occupied
+        cells), C all seven (also the free cells and the update). Return
+        the grid_map and the update, as the code below does. You can use
+        self.add_to_map to be sure that you add values correctly to the map
+        (it also skips cells outside it), and self.is_in_bounds to check
+        whether a coordinate is inside the map.
 
         Step by step:
             1. The robot. pose.pose.position.x and .y is where the robot is, in
@@ -206,15 +181,18 @@ class Mapping:
             5. E: mark the end cell of every beam with self.occupied_space.
 
             6. C: first, for every beam, mark the cells from the robot's cell
-               to the end cell (self.raytrace(start, end)) with
-               self.free_space; only then mark all end cells occupied, so a
-               beam never clears a wall that another beam of this scan hit.
+               to the end cell with self.free_space, using the raytracing
+               function found in this file (self.raytrace(start, end)); only
+               then mark all end cells occupied, so a beam never clears a
+               wall that another beam of this scan hit.
 
             7. C: the update. Fill in update.x, update.y (the lower-left cell
                of the smallest rectangle holding every cell you wrote in this
                scan), update.width, update.height and update.data: the map's
                values in that rectangle, row by row from (x, y), i.e.
                for y in rows: for x in columns: data.append(grid_map[x, y]).
+               A scan that changed no cell may return the empty update
+               (width and height 0, no data), as the code below does.
 
         :type grid_map: GridMap
         :type pose: PoseStamped
@@ -265,6 +243,10 @@ class Mapping:
         you calculate and fill in self.c_space. Make sure to not overwrite
         something that you do not want to.
 
+        You can use self.add_to_map to be sure that you add values
+        correctly to the map, and self.is_in_bounds to check whether a
+        coordinate is inside it.
+
         Step by step:
             1. Find every cell holding self.occupied_space.
             2. Around each one, every cell (x + dx, y + dy) with
@@ -272,16 +254,6 @@ class Mapping:
                radius self.radius cells) that is inside the map becomes
                self.c_space ...
             3. ... unless it is occupied itself: obstacles stay obstacles.
-
-        You should use:
-            self.c_space  # For C space (inflated space).
-            self.radius   # To know how much to inflate.
-
-            You can use the function add_to_map to be sure that you add
-            values correctly to the map.
-
-            You can use the function is_in_bounds to check if a coordinate
-            is inside the map.
 
         :type grid_map: GridMap
         """
@@ -335,7 +307,7 @@ class CountingMapping(Mapping):
                starts at 0.
 
             2. The beams. Take the beams, their end cells and the robot's
-               cell exactly as in steps 1 to 4 of Mapping.update_map.
+               cell exactly as Mapping.update_map does.
 
             3. Count them. For every beam:
                  - its end cell is a hit: add HIT to its count;
@@ -348,7 +320,7 @@ class CountingMapping(Mapping):
                  - at most FREE_AT: self.free_space;
                  - in between: self.unknown_space (not sure yet).
 
-            5. The update, as in step 7 of Mapping.update_map: the smallest
+            5. The update, as in Mapping.update_map: the smallest
                rectangle holding every cell you wrote in this scan, and the
                map's values in it. It must be valid, as for C: a case where
                some update is not valid scores 0.

@@ -93,3 +93,11 @@ def test_cell_values_are_int8_course_values(mapping):
 @pytest.mark.parametrize("yaw", [0.0, 0.5, -2.0, math.pi - 0.01])
 def test_get_yaw_inverts_a_z_rotation(mapping, yaw):
     assert mapping.get_yaw(Quaternion(0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))) == pytest.approx(yaw)
+
+
+def test_add_to_map_names_the_allowed_values(mapping):
+    grid = GridMap("odom", 0.025, 3, 3)
+    with pytest.raises(Exception) as raised:
+        mapping.add_to_map(grid, 1, 1, 7)
+    names = "self.unknown_space, self.free_space, self.c_space, self.occupied_space"
+    assert f"Allowed values are: {names}." in str(raised.value) and "dict_keys" not in str(raised.value)
