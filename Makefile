@@ -19,6 +19,9 @@ SUB ?=
 GRADE_FLAGS ?=
 # make student-kit RAYTRACE=stub: students write raytrace too.
 RAYTRACE ?= given
+# make student-kit HINTS=full: mapping.py's docstrings explain the task step by step (every formula of the E
+# level); course: the course's own wording and only the rules that cell-exact grading needs.
+HINTS ?= course
 
 .PHONY: setup run test grade check lint testcases student-kit gradescope kattis kattis-check bench clean
 
@@ -49,9 +52,10 @@ testcases: $(INSTALLED)
 	$(PY) -m scripts.make_testcases --out testcases
 
 # The zip students get: dist/mapping_assignment_kit.zip (RAYTRACE=stub:
-# dist/mapping_assignment_kit_raytrace_stub.zip). No reference, no hidden case.
+# dist/mapping_assignment_kit_raytrace_stub.zip; HINTS=full: _full_hints before .zip). No reference, no hidden
+# case, and with RAYTRACE=stub no function that works as a raytrace.
 student-kit: $(INSTALLED)
-	$(PY) -m student_kit.build --raytrace $(RAYTRACE)
+	$(PY) -m student_kit.build --raytrace $(RAYTRACE) --hints $(HINTS)
 
 # The Gradescope autograder: setup.sh, run_autograder, grader, kit, cases; no reference solution.
 gradescope: $(INSTALLED)

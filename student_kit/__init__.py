@@ -3,4 +3,15 @@
 See ``student_kit.contents`` for exactly what goes into the kit and why.
 """
 
-__all__ = ["build", "contents", "leak_check", "raytrace_check", "raytrace_stub", "template", "zip_file"]
+__all__ = [
+    "build",
+    "contents",
+    "hint_levels",
+    "leak_check",
+    "raytrace_cases",
+    "raytrace_check",
+    "raytrace_stub",
+    "template",
+    "working_raytrace",
+    "zip_file",
+]

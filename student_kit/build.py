@@ -1,20 +1,26 @@
-"""``python -m student_kit.build [--raytrace given|stub] [--out ZIP] [--repo DIR]``: build the zip students get.
+"""``python -m student_kit.build [--raytrace given|stub] [--hints course|full] [--out ZIP] [--repo DIR]``: the kit.
 
 The kit is built from the repository's own files, never from a copy kept
 by hand: ``student_kit.contents`` lists every file (an allow-list), the
 README and Makefile are filled in from the repository (the grading rules
-of ``grader/config.py``, the public cases and their descriptions), and in
-the ``stub`` variant the student file's ``raytrace`` is rewritten into a
-specified stub. Before anything is written the build checks the result:
+of ``grader/config.py``, the public cases and their descriptions), the
+student file gets the docstrings of its hint level (``course``, the default:
+the course's wording and the rules cell-exact grading needs; ``full``: step
+by step, as the repository has it), and in the ``stub`` variant its
+``raytrace`` is rewritten into a stub specified in prose, with the segments
+of the raytrace check as data. Before anything is written the build checks the result:
 no file under a never-shipped path or of a hidden case, every import of the
 kit's Python files satisfied by the kit or its requirements (the file
 selector, ``shipping.closure``, refuses any other), no line of a reference
-solution and nothing of a hidden case (``student_kit.leak_check``). The zip is deterministic
+solution and nothing of a hidden case (``student_kit.leak_check``), and in
+the ``stub`` variant no function that works as a raytrace, under any name
+(``student_kit.working_raytrace``). The zip is deterministic
 (``student_kit.zip_file``) and written atomically.
 
 Default outputs: ``dist/mapping_assignment_kit.zip`` (``given``),
-``dist/mapping_assignment_kit_raytrace_stub.zip`` (``stub``); both unzip to
-one folder, ``mapping_assignment_kit/``. Exit code 0 when the zip was
+``dist/mapping_assignment_kit_raytrace_stub.zip`` (``stub``), each with
+``_full_hints`` before ``.zip`` for ``--hints full``; all unzip to one
+folder, ``mapping_assignment_kit/``. Exit code 0 when the zip was
 written, 1 when the repository fails a check (nothing is written), 2 for
 bad arguments.
 """
@@ -45,19 +51,24 @@ from .contents import (
     Transform,
     kit_entries,
 )
+from .hint_levels import HintsError, course_hints
 from .leak_check import HIDDEN_SUITES, find_leaks, hidden_case_files, secret_lines, unsolved_problems
-from .raytrace_check import DEFAULT_SEGMENTS
+from .raytrace_cases import DATA_FILE, DEFAULT_SEGMENTS, traversal_data
+from .raytrace_check import SegmentDataError, Traversal, parse_segments
 from .raytrace_stub import RaytraceStubError, stub_raytrace
-from .template import VARIANTS, Raytrace, TemplateError, render_template
+from .template import HINT_LEVELS, VARIANTS, Hints, KitVariant, Raytrace, TemplateError, render_template
+from .working_raytrace import working_raytraces
 from .zip_file import deterministic_zip
 
 __all__ = [
     "DEFAULT_OUTPUTS",
+    "PROBE_SEGMENTS",
     "REPO_ROOT",
     "KitBuildError",
     "KitReport",
     "build_kit",
     "check_kit",
+    "default_output",
     "kit_files",
     "main",
     "template_values",
@@ -69,6 +80,11 @@ DEFAULT_OUTPUTS: dict[Raytrace, str] = {
     "stub": "dist/mapping_assignment_kit_raytrace_stub.zip",
 }
 _RUN_CASE = "square_room"  # make run's case when the kit has it: the course's own setting
+_REFERENCE = "reference/mapping.py"  # the course's raytrace, which the check's segments are computed with
+# The segments a function of the kit is tried on (see student_kit.working_raytrace): the first ones of the
+# check, every offset up to 3 cells (all octants, the ties of the diagonals, zero length), then some longer.
+PROBE_SEGMENTS = 49
+_PROBE_LONGER = range(49, DEFAULT_SEGMENTS, 250)
 
 
 class KitBuildError(ValueError):
@@ -78,6 +94,7 @@ class KitBuildError(ValueError):
 class KitReport(NamedTuple):
     path: Path
     raytrace: Raytrace
+    hints: Hints
     files: tuple[str, ...]  # paths inside the kit folder, sorted
     size: int  # bytes of the zip
     sha256: str
@@ -161,8 +178,21 @@ def _never_shipped(path: str) -> bool:
     return never_shipped(path) or path.startswith(tuple(f"{suite}/" for suite in HIDDEN_SUITES))
 
 
-def kit_files(raytrace: Raytrace, repo: Path = REPO_ROOT) -> dict[str, bytes]:
+def default_output(raytrace: Raytrace, hints: Hints) -> str:
+    """Where the kit of ``raytrace`` and ``hints`` goes by default, relative to the repository."""
+    path = DEFAULT_OUTPUTS[raytrace]
+    return path if hints == "course" else path.replace(".zip", "_full_hints.zip")
+
+
+def _student_file(text: str, source: str, variant: KitVariant) -> str:
+    if variant.hints == "course":
+        text = course_hints(text, source)
+    return stub_raytrace(text, source) if variant.raytrace == "stub" else text
+
+
+def kit_files(raytrace: Raytrace, repo: Path = REPO_ROOT, hints: Hints = "course") -> dict[str, bytes]:
     """Every file of the kit (path inside the kit folder -> content), before the checks."""
+    variant = KitVariant(raytrace, hints)
     try:
         entries = kit_entries(repo, raytrace)
         values = template_values(repo)
@@ -171,14 +201,26 @@ def kit_files(raytrace: Raytrace, repo: Path = REPO_ROOT) -> dict[str, bytes]:
             if _never_shipped(entry.source) or _never_shipped(entry.kit_path):
                 raise KitBuildError(f"{entry.source}: listed for the kit as {entry.kit_path}, but it is never shipped")
             content = (repo / entry.source).read_bytes()
-            if entry.transform is Transform.RAYTRACE_STUB:
-                content = stub_raytrace(content.decode("utf-8"), entry.source).encode("utf-8")
+            if entry.transform is Transform.STUDENT:
+                content = _student_file(content.decode("utf-8"), entry.source, variant).encode("utf-8")
             elif entry.transform is Transform.TEMPLATE:
-                content = render_template(content.decode("utf-8"), entry.source, raytrace, values).encode("utf-8")
+                content = render_template(content.decode("utf-8"), entry.source, variant, values).encode("utf-8")
             files[entry.kit_path] = content
-    except (ContentsError, TemplateError, RaytraceStubError, OSError, UnicodeDecodeError) as error:
+        if raytrace == "stub":
+            files[DATA_FILE] = traversal_data(repo / _REFERENCE)
+    except (ContentsError, TemplateError, RaytraceStubError, HintsError, OSError, UnicodeDecodeError) as error:
         raise KitBuildError(str(error)) from None
-    return files
+    except ValueError as error:  # the reference's raytrace gave cells that are no traversal
+        raise KitBuildError(str(error)) from None
+    return dict(sorted(files.items()))
+
+
+def _probe_traversals(files: dict[str, bytes]) -> list[Traversal]:
+    try:
+        every = parse_segments(files[DATA_FILE].decode("utf-8"), Path(DATA_FILE))
+    except (KeyError, SegmentDataError) as error:
+        raise KitBuildError(f"{DATA_FILE}: the raytrace check's segments cannot be read: {error}") from None
+    return [*every[:PROBE_SEGMENTS], *(every[index] for index in _PROBE_LONGER if index < len(every))]
 
 
 def check_kit(files: dict[str, bytes], raytrace: Raytrace, repo: Path = REPO_ROOT) -> None:
@@ -191,20 +233,24 @@ def check_kit(files: dict[str, bytes], raytrace: Raytrace, repo: Path = REPO_ROO
         raise KitBuildError(f"{error.filename}:{error.lineno}: does not parse: {error.msg}") from None
     hidden_names = [name for suite in HIDDEN_SUITES for name in _case_names(repo / suite)]
     leaks += find_leaks(files, secret_lines(repo), hidden_names, hidden_case_files(repo))
+    if raytrace == "stub":
+        leaks += working_raytraces(files, _probe_traversals(files))
     if leaks:
         raise KitBuildError("the kit would leak secrets:\n  " + "\n  ".join(leaks))
 
 
-def build_kit(raytrace: Raytrace = "given", out: Path | None = None, repo: Path = REPO_ROOT) -> KitReport:
-    """Build the kit of ``repo`` for ``raytrace`` and write it to ``out`` (default: ``DEFAULT_OUTPUTS``)."""
-    files = kit_files(raytrace, repo)
+def build_kit(
+    raytrace: Raytrace = "given", out: Path | None = None, repo: Path = REPO_ROOT, hints: Hints = "course"
+) -> KitReport:
+    """Build the kit of ``repo`` for ``raytrace`` and ``hints``; write it to ``out`` (default: ``default_output``)."""
+    files = kit_files(raytrace, repo, hints)
     check_kit(files, raytrace, repo)
     archive = deterministic_zip((f"{KIT_FOLDER}/{path}", content) for path, content in files.items())
-    target = out if out is not None else repo / DEFAULT_OUTPUTS[raytrace]
+    target = out if out is not None else repo / default_output(raytrace, hints)
     target.parent.mkdir(parents=True, exist_ok=True)
     write_bytes_atomically(target, archive)
     digest = hashlib.sha256(archive).hexdigest()
-    return KitReport(target, raytrace, tuple(sorted(files)), len(archive), digest)
+    return KitReport(target, raytrace, hints, tuple(sorted(files)), len(archive), digest)
 
 
 def _shown(path: Path) -> str:
@@ -222,6 +268,13 @@ def build_parser() -> argparse.ArgumentParser:
         default="given",
         help="given: raytrace is in the stub; stub: students write it, make test checks it (default: %(default)s)",
     )
+    parser.add_argument(
+        "--hints",
+        choices=HINT_LEVELS,
+        default="course",
+        help="course: the course's wording of the tasks and the rules exact grading needs; full: step by step "
+        "(default: %(default)s)",
+    )
     parser.add_argument("--out", type=Path, help="the zip to write (default: dist/mapping_assignment_kit*.zip)")
     parser.add_argument("--repo", type=Path, default=REPO_ROOT, help="the repository to build from (default: this one)")
     return parser
@@ -234,13 +287,13 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as stop:
         return 2 if stop.code else 0
     try:
-        report = build_kit(args.raytrace, args.out, args.repo.resolve())
+        report = build_kit(args.raytrace, args.out, args.repo.resolve(), args.hints)
     except KitBuildError as error:
         print(f"error: {error}", file=sys.stderr)
         return 1
     print(
         f"wrote {_shown(report.path)}: {KIT_FOLDER}/ with {len(report.files)} files, {report.size / 1e6:.1f} MB, "
-        f"raytrace {report.raytrace}; sha256 {report.sha256}"
+        f"raytrace {report.raytrace}, hints {report.hints}; sha256 {report.sha256}"
     )
     return 0
 

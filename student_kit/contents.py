@@ -5,10 +5,13 @@ The kit is one folder, ``mapping_assignment_kit/``, holding:
 Python files
     Those the kit's programs load (``KIT_PROGRAMS``: the runner, the
     student file, the grader and its sandboxed child), found by
-    ``shipping.closure`` following their imports. In the RAYTRACE=stub
-    variant ``mapping.py`` gets ``raytrace`` as a specified stub
-    (``student_kit.raytrace_stub``) and the package gains
-    ``raytrace_check.py`` (from ``student_kit/``). The selector refuses any
+    ``shipping.closure`` following their imports. ``mapping.py`` gets the
+    docstrings of its hint level (HINTS=course: ``student_kit.hint_levels``;
+    full: as it is). In the RAYTRACE=stub variant it gets ``raytrace`` as a
+    stub specified in prose (``student_kit.raytrace_stub``) and the package
+    gains ``raytrace_check.py`` (from ``student_kit/``) with the data it
+    checks against, ``raytrace_segments.json``, which the build writes
+    (``student_kit.raytrace_cases``). The selector refuses any
     import of a solution, so nothing shipped can reach one, not even inside
     a function. Beside them, the data files the modules read
     (``KIT_PACKAGE_DATA``: the replay viewer's page).
@@ -106,7 +109,7 @@ class ContentsError(ValueError):
 class Transform(str, Enum):
     COPY = "copy"  # byte for byte
     TEMPLATE = "template"  # README and Makefile: student_kit.template for the variant
-    RAYTRACE_STUB = "raytrace stub"  # the student stub with raytrace left to write
+    STUDENT = "student file"  # mapping.py: the hint level's docstrings, and in the stub variant no raytrace
 
 
 class KitFile(NamedTuple):
@@ -138,11 +141,10 @@ def kit_entries(repo: Path, raytrace: Raytrace) -> list[KitFile]:
         modules = module_closure(programs, repo, KIT_THIRD_PARTY, substitutes)
     except (ClosureError, OSError) as error:
         raise ContentsError(f"the kit's Python files cannot be chosen: {error}") from None
-    stub = Transform.RAYTRACE_STUB if raytrace == "stub" else Transform.COPY
     entries = []
     for path in map(str, modules):
         if path == STUDENT_FILE:
-            entries.append(KitFile(STUDENT_FILE, STUDENT_FILE, stub))
+            entries.append(KitFile(STUDENT_FILE, STUDENT_FILE, Transform.STUDENT))
         elif path == f"{RAYTRACE_CHECK.replace('.', '/')}.py":
             entries.append(KitFile(path, _RAYTRACE_CHECK_SOURCE))
         else:

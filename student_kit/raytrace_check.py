@@ -1,6 +1,6 @@
-"""The raytrace check of the RAYTRACE=stub kit: a student's ``raytrace`` against the course's algorithm.
+"""The raytrace check of the RAYTRACE=stub kit: a student's ``raytrace`` against the course's traversals.
 
-    python -m mapping_assignment.raytrace_check [--mapping FILE] [--segments N] [--seed S]
+    python -m mapping_assignment.raytrace_check [--mapping FILE] [--segments N]
 
 The kit ships this file as ``mapping_assignment/raytrace_check.py``; its
 ``make test`` runs it after the grader's table. It calls ``raytrace(start,
@@ -8,21 +8,25 @@ end)`` of the ``Mapping`` in FILE on many segments between cells (every
 short offset, so all eight octants and zero length; exact ties, where the
 line passes through a cell corner; axis-parallel, short random and long
 random segments, also with cells outside the map) and compares each answer
-with the course's traversal, ``course_raytrace``. An answer matches when it
-holds the same cells, in any order: that is all the maps depend on.
+with the cells the course's raytrace gives for it. Those are data, not code:
+the file ``raytrace_segments.json`` beside this one holds every segment with
+its expected cells (``load_segments``). An answer matches when it holds the
+same cells, in any order: that is all the maps depend on.
 
 It prints one line when every segment matches, else how many differ and the
 first few, with the cells missing and the cells too many. It earns no points
 by itself: a wrong raytrace shows in the grader's table as wrong free cells.
-Exit code 0 when the check ran, whatever it found; 2 for bad arguments.
+Exit code 0 when the check ran, whatever it found; 2 for bad arguments or a
+missing segments file.
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import json
 import operator
-import random
+import re
 import signal
 import sys
 from collections.abc import Callable, Iterator, Sequence
@@ -34,115 +38,106 @@ from mapping_assignment.case import COURSE_PARAMS
 from mapping_assignment.submission import SubmissionError, load_submission, make_mapping, student_traceback
 
 __all__ = [
-    "DEFAULT_SEED",
-    "DEFAULT_SEGMENTS",
+    "MOVES",
+    "SEGMENTS_FILE",
     "CheckResult",
     "CheckStatus",
     "Mismatch",
+    "SegmentDataError",
+    "Traversal",
     "check_raytrace",
-    "course_raytrace",
+    "decode_moves",
     "format_result",
+    "load_segments",
     "main",
-    "segments",
+    "parse_segments",
 ]
 
 Cell = tuple[int, int]
-Segment = tuple[Cell, Cell]
 
-DEFAULT_SEGMENTS = 3000
-DEFAULT_SEED = 2410
+SEGMENTS_FILE = Path(__file__).with_name("raytrace_segments.json")
+# The step from one cell of a traversal to the next, by its letter in the segments file.
+MOVES: dict[str, Cell] = {
+    "E": (1, 0),
+    "W": (-1, 0),
+    "N": (0, 1),
+    "S": (0, -1),
+    "F": (1, 1),
+    "G": (-1, 1),
+    "H": (-1, -1),
+    "J": (1, -1),
+}
+_RUN = re.compile(r"(\d*)([A-Z])")
 DEFAULT_TIME_LIMIT_S = 60.0
 MISMATCHES_SHOWN = 5
 CELLS_SHOWN = 8  # a cell list up to this long is printed whole
 STUDENT_FILE = Path("mapping_assignment/mapping.py")
 
 
-def course_raytrace(start: Cell, end: Cell) -> list[Cell]:
-    """The cells the course's traversal visits from ``start`` towards ``end``: start included, end excluded.
+class Traversal(NamedTuple):
+    start: Cell
+    end: Cell
+    expected: tuple[Cell, ...]  # the cells of the course's raytrace
 
-    It takes |dx| + |dy| unit steps; when the line runs exactly through a
-    cell corner (the error term is 0) it also lists the cell beside it in x.
 
-    >>> course_raytrace((0, 0), (3, 1))
-    [(0, 0), (1, 0), (2, 0), (1, 1), (2, 1)]
-    >>> course_raytrace((2, 2), (2, 2)), course_raytrace((0, 0), (0, -2))
-    ([], [(0, 0), (0, -1)])
+class SegmentDataError(ValueError):
+    """The segments file is missing or damaged; the message names it and says what to do."""
+
+
+def load_segments(path: Path = SEGMENTS_FILE, count: int | None = None) -> list[Traversal]:
+    """The first ``count`` (default: all) segments of the file at ``path`` and the cells expected for them."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as error:
+        raise SegmentDataError(
+            f"{path}: cannot read the raytrace check's segments ({error.strerror}); unzip the kit again to restore it"
+        ) from None
+    return parse_segments(text, path, count)
+
+
+def parse_segments(text: str, source: Path, count: int | None = None) -> list[Traversal]:
+    """The first ``count`` (default: all) segments of ``text`` (the segments file at ``source``).
+
+    The file is JSON (written by the staff's kit build): ``{"segments":
+    [[start_x, start_y, end_x, end_y, moves], ...]}``; ``moves`` is null for
+    no cell, else the cells from the start one move at a time, each letter
+    of ``MOVES`` a step to the next cell and a number before a letter
+    repeating it.
+
+    >>> parse_segments('{"segments": [[0, 0, 2, 1, "ENW"]]}', Path("s.json"))
+    [Traversal(start=(0, 0), end=(2, 1), expected=((0, 0), (1, 0), (1, 1), (0, 1)))]
     """
+    found: list[Traversal] = []
+    try:
+        for row in json.loads(text)["segments"][:count]:
+            start_x, start_y, end_x, end_y, moves = row
+            start, end = (int(start_x), int(start_y)), (int(end_x), int(end_y))
+            found.append(Traversal(start, end, tuple(decode_moves(start, moves))))
+    except (ValueError, KeyError, TypeError) as error:
+        where = f" (segment {len(found) + 1})"
+        raise SegmentDataError(
+            f"{source}: the raytrace check's segments are damaged{where}: {type(error).__name__}: {error}; "
+            "unzip the kit again to restore the file"
+        ) from None
+    return found
+
+
+def decode_moves(start: Cell, moves: str | None) -> list[Cell]:
+    """The cells ``moves`` stand for, from ``start`` (see ``load_segments``).
+
+    >>> decode_moves((5, 5), "2EG"), decode_moves((0, 0), None)
+    ([(5, 5), (6, 5), (7, 5), (6, 6)], [])
+    """
+    if moves is None:
+        return []
     x, y = start
-    dx, dy = abs(end[0] - x), abs(end[1] - y)
-    step_x = 1 if end[0] > x else -1
-    step_y = 1 if end[1] > y else -1
-    error = dx - dy
-    cells = []
-    for _ in range(dx + dy):
-        cells.append((x, y))
-        if error > 0:
-            x += step_x
-            error -= 2 * dy
-        else:
-            if error == 0:
-                cells.append((x + step_x, y))
-            y += step_y
-            error += 2 * dx
+    cells = [start]
+    for count, letter in _RUN.findall(moves):
+        step_x, step_y = MOVES[letter]
+        for _ in range(int(count or 1)):
+            x, y = x + step_x, y + step_y
+            cells.append((x, y))
     return cells
-
-
-def segments(count: int = DEFAULT_SEGMENTS, seed: int = DEFAULT_SEED) -> list[Segment]:
-    """``count`` segments, the same for the same seed: systematic ones first, then random ones.
-
-    >>> len(segments(500)), segments(500) == segments(500)
-    (500, True)
-    >>> ((10, 10), (10, 10)) in segments(100)
-    True
-    """
-    found: list[Segment] = []
-    # Every offset up to 3 cells: all octants, zero length, the diagonals.
-    found += [((10, 10), (10 + dx, 10 + dy)) for dx in range(-3, 4) for dy in range(-3, 4)]
-    generator = random.Random(seed)
-    makers = (_tie, _axis_parallel, _short, _long, _outside_the_map)
-    while len(found) < count:
-        found.append(makers[len(found) % len(makers)](generator))
-    return found[:count]
-
-
-def _cell(generator: random.Random, low: int = 0, high: int = 299) -> Cell:
-    return generator.randint(low, high), generator.randint(low, high)
-
-
-def _offset(start: Cell, dx: int, dy: int) -> Segment:
-    return start, (start[0] + dx, start[1] + dy)
-
-
-def _signs(generator: random.Random) -> tuple[int, int]:
-    return generator.choice((-1, 1)), generator.choice((-1, 1))
-
-
-def _tie(generator: random.Random) -> Segment:
-    """Offsets (k, k), (2k, k), (k, 2k), (3k, k)...: the error term hits 0 on the way."""
-    step, (sx, sy) = generator.randint(1, 40), _signs(generator)
-    a, b = generator.choice(((1, 1), (2, 1), (1, 2), (3, 1), (1, 3), (3, 2), (2, 3)))
-    return _offset(_cell(generator), sx * a * step, sy * b * step)
-
-
-def _axis_parallel(generator: random.Random) -> Segment:
-    length, sign = generator.randint(1, 150), generator.choice((-1, 1))
-    if generator.random() < 0.5:
-        return _offset(_cell(generator), sign * length, 0)
-    return _offset(_cell(generator), 0, sign * length)
-
-
-def _short(generator: random.Random) -> Segment:
-    return _offset(_cell(generator), generator.randint(-30, 30), generator.randint(-30, 30))
-
-
-def _long(generator: random.Random) -> Segment:
-    """Up to 400 cells: a 3.5 m beam on a map of 1 cm cells, longer than the course's maps."""
-    return _offset(_cell(generator), generator.randint(-400, 400), generator.randint(-400, 400))
-
-
-def _outside_the_map(generator: random.Random) -> Segment:
-    """Negative and far cells: a robot near the edge sees beams that end outside the map."""
-    return _cell(generator, -200, 500), _cell(generator, -200, 500)
 
 
 class CheckStatus(str, Enum):
@@ -233,27 +228,27 @@ def _time_limit(seconds: float) -> Iterator[None]:
 
 def check_raytrace(
     raytrace: Callable[[Cell, Cell], Any],
-    cases: Sequence[Segment],
+    cases: Sequence[Traversal],
     source: Path = STUDENT_FILE,
     time_limit_s: float = DEFAULT_TIME_LIMIT_S,
 ) -> CheckResult:
-    """Compare ``raytrace`` with ``course_raytrace`` on every segment of ``cases``.
+    """Compare ``raytrace`` with the expected cells of every segment of ``cases``.
 
     ``source`` is the student's file: tracebacks show only its lines.
 
-    >>> check_raytrace(course_raytrace, segments(200)).status
+    >>> cases = [Traversal((0, 0), (2, 0), ((0, 0), (1, 0))), Traversal((3, 3), (3, 3), ())]
+    >>> check_raytrace(lambda s, e: [(1, 0), (0, 0)] if s != e else [], cases).status
     <CheckStatus.PASSED: 'passed'>
-    >>> check_raytrace(lambda s, e: course_raytrace(s, e) + [e], segments(200)).first[0].problem
-    'too many 1: (7, 7); the end cell must be left out'
+    >>> check_raytrace(lambda s, e: [(0, 0), (1, 0), (2, 0)], cases).first[0].problem
+    'too many 1: (2, 0); the end cell must be left out'
     """
     first: list[Mismatch] = []
     differ, checked, traceback_text = 0, 0, ""
-    segment: Segment = ((0, 0), (0, 0))
+    segment = Traversal((0, 0), (0, 0), ())
     try:
         with _time_limit(time_limit_s):
             for segment in cases:
-                start, end = segment
-                expected = tuple(course_raytrace(start, end))
+                start, end, expected = segment
                 try:
                     got, problem = _judge(raytrace(start, end), expected, start, end)
                 except NotImplementedError as error:
@@ -269,7 +264,7 @@ def check_raytrace(
                     if len(first) < MISMATCHES_SHOWN:
                         first.append(Mismatch(start, end, expected, got, problem))
     except _OutOfTime:
-        start, end = segment
+        start, end, _ = segment
         message = (
             f"the check ran out of time ({time_limit_s:g} s) in raytrace({start}, {end}) after {checked} segments; "
             "does its loop always end?"
@@ -315,11 +310,10 @@ def format_result(result: CheckResult, source: Path) -> str:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m mapping_assignment.raytrace_check",
-        description="Compare the raytrace of a mapping.py with the course's algorithm on many segments.",
+        description="Compare the raytrace of a mapping.py with the course's traversals of many segments.",
     )
     parser.add_argument("--mapping", type=Path, default=STUDENT_FILE, help="the mapping.py (default: %(default)s)")
-    parser.add_argument("--segments", type=int, default=DEFAULT_SEGMENTS, help="how many (default: %(default)s)")
-    parser.add_argument("--seed", type=int, default=DEFAULT_SEED, help="of the random segments (default: %(default)s)")
+    parser.add_argument("--segments", type=int, help="check only the first N segments of the file (default: all)")
     parser.add_argument(
         "--time-limit", type=float, default=DEFAULT_TIME_LIMIT_S, help="seconds for all segments (default: %(default)g)"
     )
@@ -332,7 +326,7 @@ def main(argv: list[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
     except SystemExit as stop:
         return 2 if stop.code else 0
-    if args.segments < 1:
+    if args.segments is not None and args.segments < 1:
         print(f"error: --segments must be at least 1, not {args.segments}", file=sys.stderr)
         return 2
     if not args.mapping.is_file():
@@ -346,7 +340,11 @@ def main(argv: list[str] | None = None) -> int:
     except AttributeError:
         result = CheckResult(CheckStatus.BROKEN, 0, 0, (), "class Mapping has no method raytrace(self, start, end)")
     else:
-        chosen = segments(args.segments, args.seed)
+        try:
+            chosen = load_segments(SEGMENTS_FILE, args.segments)
+        except SegmentDataError as error:
+            print(f"error: {error}", file=sys.stderr)
+            return 2
         result = check_raytrace(raytrace, chosen, args.mapping.resolve(), args.time_limit)
     print(format_result(result, args.mapping))
     return 0

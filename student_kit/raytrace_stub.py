@@ -2,7 +2,7 @@
 
 ``stub_raytrace`` rewrites only the method ``Mapping.raytrace`` of the
 repository's stub: its ``def`` line and the first part of its docstring stay
-as they are, the docstring gains the course's algorithm as a specification,
+as they are, the docstring gains the course's algorithm in prose as a specification,
 and the body becomes a ``raise NotImplementedError`` that says what to do.
 Every other line of the file is kept byte for byte, so the two variants of
 the kit never drift apart.
@@ -28,32 +28,30 @@ _MESSAGE_PARTS = (
 )
 NOT_WRITTEN_MESSAGE = "".join(_MESSAGE_PARTS)
 
-# Appended to the docstring, indented like it; the algorithm of the course
-# (../shared/dd2410/README.md) in the words of the assignment.
+# Appended to the docstring, indented like it: the course's algorithm (../shared/dd2410/README.md) in prose,
+# which says what to write without being code to copy (the check's segments are data, not a traversal).
 SPECIFICATION = """\
 Write this method yourself: it is part of the assignment. `make test`
-compares it with the course's algorithm on thousands of segments and
+compares it with the course's traversals of thousands of segments and
 prints the first ones where your cells differ.
 
-The course's algorithm walks from cell to cell, one step in x or in y
-at a time, along the line from start to end:
+The course's algorithm walks from cell to cell along the line from
+start to end, one step at a time, either in x or in y, always towards
+end: dx + dy steps in all, where dx and dy are how many cells end lies
+from start in x and in y. Before each step it adds the cell it stands on
+to the list. It chooses the step with an error term, which starts as dx
+minus dy: while the error term is greater than zero the walk steps in x
+and the error term shrinks by twice dy; otherwise it steps in y and the
+error term grows by twice dx.
 
-    dx = |end_x - start_x|, dy = |end_y - start_y|
-    step_x = +1 if end_x > start_x, else -1   (step_y likewise)
-    error = dx - dy
-    begin at (x, y) = start, then repeat dx + dy times:
-        add (x, y) to the list
-        if error > 0:
-            x = x + step_x, error = error - 2 * dy
-        else:
-            if error == 0:
-                also add (x + step_x, y)
-            y = y + step_y, error = error + 2 * dx
+When the error term is exactly zero, the line runs through the corner of
+two cells: before stepping in y the walk then also adds the cell one
+step further in x. So a traversal holds one extra cell for every such
+tie.
 
-So the list begins with start, never holds end, and is empty when
-start == end. error == 0 means the line runs exactly through the corner
-of two cells: the walk steps in y and also lists the cell beside it in x.
-Any order of the cells is fine; return a list of (x, y) tuples of ints."""
+The list begins with start, never holds end, and is empty when
+start == end. Any order of the cells is fine; return a list of (x, y)
+tuples of ints."""
 
 
 class RaytraceStubError(ValueError):

@@ -178,7 +178,8 @@ def test_kit_holds_exactly_the_allow_list(given_zip: Path, stub_zip: Path) -> No
     assert names == sorted(names)
     assert set(names) == {f"{KIT}/{name}" for name in expected}
     stub_names = set(entries(stub_zip))
-    assert stub_names == {f"{KIT}/{name}" for name in expected | {"mapping_assignment/raytrace_check.py"}}
+    stub_only = {"mapping_assignment/raytrace_check.py", "mapping_assignment/raytrace_segments.json"}
+    assert stub_names == {f"{KIT}/{name}" for name in expected | stub_only}
 
 
 def test_kit_holds_no_solution_and_nothing_of_the_hidden_cases(given_zip: Path, stub_zip: Path) -> None:
@@ -280,8 +281,8 @@ def _method_lines(source: str, name: str) -> tuple[int, int]:
     return method.lineno, method.end_lineno
 
 
-def test_raytrace_stub_keeps_the_rest_of_the_student_file(stub_zip: Path) -> None:
-    given = STUB.read_text(encoding="utf-8").splitlines()
+def test_raytrace_stub_keeps_the_rest_of_the_student_file(given_zip: Path, stub_zip: Path) -> None:
+    given = entries(given_zip)[f"{KIT}/mapping_assignment/mapping.py"].decode("utf-8").splitlines()
     stubbed = entries(stub_zip)[f"{KIT}/mapping_assignment/mapping.py"].decode("utf-8").splitlines()
     start, end = _method_lines("\n".join(given), "raytrace")
     new_start, new_end = _method_lines("\n".join(stubbed), "raytrace")
@@ -289,7 +290,10 @@ def test_raytrace_stub_keeps_the_rest_of_the_student_file(stub_zip: Path) -> Non
     assert given[end:] == stubbed[new_end:]
     body = "\n".join(stubbed[new_start - 1 : new_end])
     assert "def raytrace(self, start, end):" in body and "including start and excluding end" in body
-    assert "if error == 0:" in body and "raise NotImplementedError(" in body and "traversed = []" not in body
+    assert "the error term is exactly zero" in body and "raise NotImplementedError(" in body
+    # The specification is prose: no line of the course's code, not even its pseudo-code.
+    for code in ("traversed = []", "if error == 0:", "error = dx - dy", "step_x = +1", "x += x_inc"):
+        assert code not in body, code
 
 
 def test_raytrace_stub_kit_checks_raytrace_in_make_test(stub_zip: Path, tmp_path: Path, kit_venv: Path) -> None:
@@ -453,8 +457,8 @@ def test_leak_check_refuses_a_loop_in_any_method_of_counting_mapping() -> None:
 def test_student_kit_doctests_pass() -> None:
     script = (
         "import doctest, importlib, sys\n"
-        "names = ['build', 'contents', 'leak_check', 'raytrace_check', 'raytrace_stub', 'template',"
-        " 'zip_file']\n"
+        "names = ['build', 'contents', 'hint_levels', 'leak_check', 'raytrace_cases', 'raytrace_check',"
+        " 'raytrace_stub', 'template', 'working_raytrace', 'zip_file']\n"
         "failed = sum(doctest.testmod(importlib.import_module('student_kit.' + n)).failed for n in names)\n"
         "sys.exit(failed)\n"
     )
