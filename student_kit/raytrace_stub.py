@@ -46,8 +46,7 @@ error term grows by twice dx.
 
 When the error term is exactly zero, the line runs through the corner of
 two cells: before stepping in y the walk then also adds the cell one
-step further in x. So a traversal holds one extra cell for every such
-tie.
+step further in x (the extra cell of a tie, above).
 
 The list begins with start, never holds end, and is empty when
 start == end. Any order of the cells is fine; return a list of (x, y)
