@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 from pathlib import Path
 
@@ -78,8 +79,12 @@ def test_grading_one_case_by_its_name_prints_no_grade(testcases: Path, capsys: p
 
 
 def test_make_test_with_a_case_grades_that_case_alone() -> None:
+    # A make of its own: not the variables or directory messages of a make check this may run under.
+    environment = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL", "CASE")}
+
     def recipe(*arguments: str) -> str:
-        done = subprocess.run(["make", "-n", *arguments], cwd=REPO, capture_output=True, text=True, check=True)
+        command = ["make", "-n", "--no-print-directory", *arguments]
+        done = subprocess.run(command, cwd=REPO, capture_output=True, text=True, check=True, env=environment)
         return done.stdout.splitlines()[-1]
 
     assert recipe("test", "CASE=square_room").endswith("--cases square_room")
