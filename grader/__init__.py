@@ -13,6 +13,7 @@ __all__ = [
     "cgroup",
     "child",
     "child_limits",
+    "child_pool",
     "cli",
     "config",
     "difference_pictures",

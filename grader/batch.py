@@ -1,10 +1,10 @@
 """Grade a class at once: every (submission, case) pair in parallel, resumable.
 
 Runs go to a pool of ``jobs`` threads, each of which waits on one sandboxed
-child, in submission order, so whole submissions finish early. (Starting
-children ahead of their runs saved 0.5 % of a class's time on 2 cores with
-``--jobs 2``, as ``make bench`` measured it: each run starts its own.) On a
-terminal a progress line says how many runs are graded and how far each
+child, in submission order, so whole submissions finish early; the next
+``jobs`` children are started ahead (``grader.child_pool``), which hides a
+child's start where a core is idle (``make bench``'s grader overhead, with
+``--jobs 1``). On a terminal a progress line says how many runs are graded and how far each
 running public case is, scan by scan (``Progress``); in a file or a CI log,
 nothing. A broken
 submission only ever produces its own verdicts. With ``out``, each
@@ -31,6 +31,7 @@ from typing import TextIO
 from mapping_assignment.atomic_write import write_text_atomically
 
 from . import config
+from .child_pool import ChildPool
 from .grading import GradeSettings, ScanProgress, grade_case
 from .report import file_name_for, read_record, record
 from .results import AnyCaseResult, SubmissionResult
@@ -195,7 +196,11 @@ def grade_class(
     progress.update(submissions=len(results))
     graded: dict[int, list[AnyCaseResult | None]] = {index: [None] * len(cases) for index in todo}
     cancel = threading.Event()
-    with ThreadPoolExecutor(max_workers=max(1, jobs), thread_name_prefix="grade") as pool:
+    runs = sum(len(cases) for index in todo if submissions[index].files is not None)
+    with (
+        ChildPool(runs, ahead=max(1, jobs), mode=settings.sandbox_mode()) as children,
+        ThreadPoolExecutor(max_workers=max(1, jobs), thread_name_prefix="grade") as pool,
+    ):
         futures: dict[Future[AnyCaseResult], tuple[int, int]] = {
             pool.submit(
                 grade_case,
@@ -204,6 +209,7 @@ def grade_class(
                 settings,
                 cancel,
                 _scan_progress(progress, submissions, cases, index, number, settings),
+                children,
             ): (index, number)
             for index in todo
             for number in range(len(cases))

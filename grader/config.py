@@ -195,8 +195,9 @@ JAIL_PACKAGES: tuple[str, ...] = ("numpy", "PIL")
 # it (there is no private tmpfs in that mode): cleaned after every run.
 PRIVATE_TMP_DIRS: tuple[str, ...] = ("/tmp", "/var/tmp", "/dev/shm", "/run/lock")
 
-# Imported by the child before it is given its run and before it drops
-# to the run's user. In the
+# Imported by the child before it is given its run (a child started ahead
+# does this while the run before it goes on) and before it drops to the
+# run's user. In the
 # dedicated-uid mode the interpreter's files may be unreadable to the run's
 # uid (a pyenv under /root): the submission can import these and its own
 # files, and anything else only when that uid can read it.

@@ -20,6 +20,7 @@ from mapping_assignment.replay import MAX_RECORDED_CHANGES, ReplayInput
 from mapping_assignment.run_facts import ScanFrame
 
 from . import config
+from .child_pool import ChildPool
 from .feedback import check_details, first_difference_found, printable, replay_input, score_summary
 from .monitor import RunStatus, SandboxRun
 from .noise_grading import grade_noise_case, noise_case_result
@@ -129,17 +130,19 @@ def grade_case(
     settings: GradeSettings,
     cancel: threading.Event | None = None,
     progress: ScanProgress | None = None,
+    children: ChildPool | None = None,
 ) -> AnyCaseResult:
     """Run ``submission`` on ``case`` and judge it; a grader failure becomes a JE result.
 
     A case of the noise level is judged by ``grader.noise_grading``, its
     result a ``NoiseCaseResult``. ``progress`` is told of every scan the
-    run reports.
+    run reports; the run takes its child from ``children`` when given
+    (``grader.child_pool``).
     """
     try:
         if case.noise is not None:
-            return grade_noise_case(submission, case, settings, cancel)
-        return _grade(submission, case, settings, cancel, progress)
+            return grade_noise_case(submission, case, settings, cancel, children)
+        return _grade(submission, case, settings, cancel, progress, children)
     except Exception as error:
         return judge_error(case, settings, error)
 
@@ -150,6 +153,7 @@ def _grade(
     settings: GradeSettings,
     cancel: threading.Event | None,
     progress: ScanProgress | None,
+    children: ChildPool | None,
 ) -> CaseResult:
     if submission.files is None:
         return _result(case, Verdict.RTE, submission.problem, settings)
@@ -179,6 +183,7 @@ def _grade(
         settings.limits,
         mode,
         cancel,
+        children.take() if children is not None else None,
     )
     title = f"{submission.name}: {submission.path.name} on {case.name}"
     if run.status is not RunStatus.DONE or run.done is None:

@@ -24,6 +24,7 @@ from collections.abc import Sequence
 from mapping_assignment.submission import COUNTING_CLASS, MAIN_NAME
 
 from . import config
+from .child_pool import ChildPool
 from .feedback import printable, updates_text
 from .monitor import RunStatus, SandboxRun
 from .noise_feedback import points_text
@@ -141,6 +142,7 @@ def grade_noise_case(
     case: GradingCase,
     settings: GradeSettings,
     cancel: threading.Event | None = None,
+    children: ChildPool | None = None,
 ) -> NoiseCaseResult:
     """Run ``submission``'s ``CountingMapping`` on the noisy ``case`` and score its map against the truth."""
     truth = case.noise
@@ -165,6 +167,7 @@ def grade_noise_case(
         settings.limits,
         mode,
         cancel,
+        children.take() if children is not None else None,
         mapping_class=COUNTING_CLASS,
         inflate=False,
     )

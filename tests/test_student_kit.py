@@ -91,7 +91,7 @@ GRADER = [
         for name in (
             "cli config scoring child child_limits sandbox jail cgroup uid_sandbox sandbox_check "
             "sandbox_probes limits protocol monitor feedback report results suite submissions grading batch verdict "
-            "expected gradescope_results noise_feedback noise_grading noise_score noise_truth run_judging "
+            "expected gradescope_results child_pool noise_feedback noise_grading noise_score noise_truth run_judging "
             "captured_output difference_pictures run_failure scan_watch table"
         ).split()
     ),
