@@ -140,8 +140,14 @@ def _files_row(probe: _Probe, folder: Path) -> CheckRow:
 def _processes_row(probe: _Probe) -> CheckRow:
     run = probe.run(PROCESS_PROBE)
     reported = [int(line.split()[2]) for line in _lines(run, "LEFT")]
-    time.sleep(0.5)  # a leftover would be running now
+    # The kernel tears a PID namespace down after its first process dies; on a loaded machine its last
+    # processes can take a moment to go. A leftover is one still there after that grace, not a slow exit.
+    deadline = time.monotonic() + 3.0
+    time.sleep(0.5)
     left = leftover_processes(run.isolation or {}, reported)
+    while left and time.monotonic() < deadline:
+        time.sleep(0.1)
+        left = leftover_processes(run.isolation or {}, reported)
     _kill(left)
     if left:
         holds: bool | None = False if probe.mode is not SandboxMode.UNSANDBOXED else None
