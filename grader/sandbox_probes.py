@@ -120,7 +120,8 @@ except OSError as error:
     print("NO NETWORK", error)
 """
 
-# Four processes of 700 MiB each at once: "HELD n" is the MiB they held together 3 s later.
+# Four processes of 700 MiB each at once: "HELD n" is the MiB of their own memory (RssAnon: not the shared
+# libraries, which each process would count again) they held together 3 s later.
 MEMORY_PROBE = """import os, time
 children = []
 for _ in range(4):
@@ -137,7 +138,7 @@ held = 0
 for pid in children:
     try:
         with open(f"/proc/{pid}/status") as status:
-            held += sum(int(line.split()[1]) for line in status if line.startswith("VmRSS:"))
+            held += sum(int(line.split()[1]) for line in status if line.startswith("RssAnon:"))
     except OSError:
         pass
 print("HELD", held // 1024, flush=True)
