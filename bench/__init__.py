@@ -10,7 +10,7 @@ two implementations are compared, and writes one table of medians:
 * ``grader_overhead``: grading the readable reference on the four official
   stages, against the time spent inside its ``update_map``/``inflate_map``;
 * ``class_throughput``: a generated class of 100 fast submissions
-  (``class_fixture``, ``vectorized_submission.py``) graded with ``--jobs 2``,
+  (``class_fixture``, ``reference/vectorized_mapping.py``) graded with ``--jobs 2``,
   in the bubblewrap jail, its first half unsandboxed too (``sandbox_modes``),
   the modes taking turns;
 * ``sandbox_startup``: one whole sandboxed run of a submission that does

@@ -1,11 +1,13 @@
 """A class of distinct fast submissions for the class benchmark: mostly correct, some buggy, a few crashing.
 
-Every student's ``mapping.py`` is ``vectorized_submission.py`` with a first
-line naming the student (so no two files are alike and no rerun cache could
-skip one) and, for some, one typical bug put in by replacing one exact
-snippet. The pattern repeats every 25 students: 19 correct, one of each of
-the five bugs, and one crash (the two kinds of crash take turns), so a class
-of 100 has 76 correct, 4 of each bug and 2 of each crash.
+Every student's ``mapping.py`` is ``reference/vectorized_mapping.py`` with a
+first line naming the student (so no two files are alike and no rerun cache
+could skip one) and, for some, one typical bug: five mistakes of the
+catalogue (``reference.catalogue``) and two crashes of the fixture's own,
+each one exact snippet replaced. The pattern repeats every 25 students: 19
+correct, one of each of the five bugs, and one crash (the two kinds of crash
+take turns), so a class of 100 has 76 correct, 4 of each bug and 2 of each
+crash.
 """
 
 from __future__ import annotations
@@ -13,6 +15,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 from typing import NamedTuple
+
+from reference.catalogue import BASE, by_name
 
 __all__ = [
     "CORRECT",
@@ -26,59 +30,34 @@ __all__ = [
     "write_class",
 ]
 
-SOLUTION = Path(__file__).with_name("vectorized_submission.py")
+SOLUTION = BASE
 
 
 class FixtureError(ValueError):
-    """A variant's snippet is not in ``vectorized_submission.py`` exactly once: update the variant."""
+    """A variant's snippet is not in the solution exactly once: update the variant."""
 
 
 class Variant(NamedTuple):
     name: str
     description: str
-    expected: str  # the grade the course's rules give it on the eight cases
+    expected: str  # the grade the course's rules give it on the shipped cases
     old: str  # the snippet of the correct solution it replaces (empty: none)
     new: str
+
+
+def _from_catalogue(name: str, expected: str) -> Variant:
+    mistake = by_name(name)
+    return Variant(mistake.name, mistake.description, expected, mistake.old, mistake.new)
 
 
 CORRECT = Variant("correct", "the vectorized solution as it is", "C", "", "")
 VARIANTS: tuple[Variant, ...] = (
     CORRECT,
-    Variant(
-        "floor_cells",
-        "world to cell with floor instead of int()'s truncation",
-        "F (wrong cells left of or below the origin)",
-        "return np.trunc(map_x / resolution).astype(np.int64), np.trunc(map_y / resolution).astype(np.int64)",
-        "return np.floor(map_x / resolution).astype(np.int64), np.floor(map_y / resolution).astype(np.int64)",
-    ),
-    Variant(
-        "keeps_range_max",
-        "uses readings equal to range_max",
-        "F (the cases with such readings wrong)",
-        "(ranges < scan.range_max)",
-        "(ranges <= scan.range_max)",
-    ),
-    Variant(
-        "occupied_first",
-        "marks a scan's end cells before its free cells",
-        "F (walls cleared by other beams)",
-        "        cells[free_y, free_x] = self.free_space\n        cells[end_y, end_x] = self.occupied_space\n",
-        "        cells[end_y, end_x] = self.occupied_space\n        cells[free_y, free_x] = self.free_space\n",
-    ),
-    Variant(
-        "square_inflation",
-        "inflates by a square instead of a disc",
-        "E (inflated maps wrong)",
-        "if dx * dx + dy * dy > radius * radius:",
-        "if max(abs(dx), abs(dy)) > radius:",
-    ),
-    Variant(
-        "update_off_by_one",
-        "update rectangle one cell too narrow",
-        "E (updates invalid)",
-        "update.width = max_x - min_x + 1",
-        "update.width = max_x - min_x",
-    ),
+    _from_catalogue("floor_cells", "F (wrong cells left of or below the map)"),
+    _from_catalogue("range_max_inclusive", "F (the cases with such readings wrong)"),
+    _from_catalogue("occupied_before_free", "F (walls cleared by other beams)"),
+    _from_catalogue("square_inflation", "E (inflated maps wrong)"),
+    _from_catalogue("rectangle_one_short", "E (updates invalid)"),
     Variant(
         "crash_inflate_typo",
         "a typo in inflate_map (AttributeError after the last scan)",
@@ -88,17 +67,17 @@ VARIANTS: tuple[Variant, ...] = (
     ),
     Variant(
         "crash_end_cells_off_the_map",
-        "no bounds check on the end cells (IndexError from the GridMap)",
+        "no bounds check on the end cells (IndexError from the map)",
         "F (RTE where a beam ends off the map)",
-        "        end_x, end_y = end_x[inside], end_y[inside]\n",
+        "        end_x, end_y, end_beam = end_x[inside], end_y[inside], end_beam[inside]\n",
         "",
     ),
 )
 _BY_NAME = {variant.name: variant for variant in VARIANTS}
 # One period of the class; "crash" is the two crashes in turn.
 _PATTERN = (
-    ["correct", "floor_cells", "correct", "crash", "correct", "keeps_range_max", "correct", "correct"]
-    + ["occupied_first", "correct", "correct", "square_inflation", "correct", "correct", "update_off_by_one"]
+    ["correct", "floor_cells", "correct", "crash", "correct", "range_max_inclusive", "correct", "correct"]
+    + ["occupied_before_free", "correct", "correct", "square_inflation", "correct", "correct", "rectangle_one_short"]
     + ["correct"] * 10
 )
 _CRASHES = ("crash_inflate_typo", "crash_end_cells_off_the_map")

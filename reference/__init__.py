@@ -2,7 +2,11 @@
 
 ``reference/mapping.py`` is the readable model answer (loaded as a
 submission, never imported), ``reference.fast`` the same solution in numpy,
-and ``reference.outputs`` computes a case's expected outputs with it. The
+and ``reference.outputs`` computes a case's expected outputs with it.
+``reference/vectorized_mapping.py`` is the solution once more, as a fast
+course-API submission, and ``reference.catalogue`` the known mistakes
+students make, each that file with one snippet changed, which
+``python -m grader audit`` grades on the cases. The
 student kit, the Gradescope autograder and the Kattis judge are selected by
 ``shipping.closure``, which refuses any file of this package unless a build
 asks for it by name for the judges' own submissions.

@@ -17,7 +17,12 @@ __all__ = ["NEVER_SHIPPED", "SOLUTIONS", "SOLUTION_SOURCES", "never_shipped"]
 SOLUTIONS = "reference/"
 NEVER_SHIPPED: tuple[str, ...] = (SOLUTIONS, "scripts/", "tests/", "bench/")
 # The files a leak check compares a build's text with, line by line.
-SOLUTION_SOURCES: tuple[str, ...] = ("reference/mapping.py", "reference/fast.py", "reference/counting.py")
+SOLUTION_SOURCES: tuple[str, ...] = (
+    "reference/mapping.py",
+    "reference/fast.py",
+    "reference/counting.py",
+    "reference/vectorized_mapping.py",
+)
 
 
 def never_shipped(path: str, allowed: tuple[str, ...] = ()) -> bool:

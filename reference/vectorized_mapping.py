@@ -1,9 +1,10 @@
-"""A course-API ``mapping.py`` vectorized with numpy: the bench's model student.
+"""A course-API ``mapping.py`` vectorized with numpy: the model student of the bench and of the mistake catalogue.
 
-Never imported by the bench: ``bench.class_fixture`` reads this file as text,
-stamps a student id on it (and for some students one of the typical bugs in
-``bench.class_fixture.VARIANTS``) and hands the copies to the grader, which
-loads them like any submission (hence the course's import names below).
+Never imported: ``bench.class_fixture`` and ``reference.catalogue`` read this
+file as text, change one exact snippet of it (a typical bug, or a mistake of
+the catalogue) and hand the copies to the grader, which loads them like any
+submission (hence the course's import names below). Each step a student gets
+wrong is written on lines of its own, so a mistake is one replacement.
 
 It keeps its own numpy copy of the map, computes each scan's cells with array
 operations and writes to the ``GridMap`` only the cells whose value changes,
@@ -20,6 +21,14 @@ from math import atan2, cos, sin
 
 import numpy as np
 from local.map_msgs import OccupancyGridUpdate
+
+
+def as_cells(offsets):
+    """``int()`` of every offset (in cells): truncation toward zero, and int()'s error on nan or inf."""
+    finite = np.isfinite(offsets)
+    if not finite.all():
+        int(offsets[~finite][0])  # raises as the course's int() does: ValueError for nan, OverflowError for inf
+    return np.trunc(offsets).astype(np.int64)
 
 
 class Mapping:
@@ -51,27 +60,29 @@ class Mapping:
         dy = y - origin.position.y
         map_x = dx * cos(-origin_yaw) - dy * sin(-origin_yaw)
         map_y = dx * sin(-origin_yaw) + dy * cos(-origin_yaw)
-        return np.trunc(map_x / resolution).astype(np.int64), np.trunc(map_y / resolution).astype(np.int64)
+        return as_cells(map_x / resolution), as_cells(map_y / resolution)
 
     def beam_ends(self, grid_map, pose, scan):
+        """The robot's cell, and the end cell of every beam that hit something, in beam order."""
         robot_x = pose.pose.position.x
         robot_y = pose.pose.position.y
-        first_bearing = self.get_yaw(pose.pose.orientation) + scan.angle_min
+        robot_yaw = self.get_yaw(pose.pose.orientation)
         ranges = np.asarray(scan.ranges, dtype=np.float64)
-        keep = (scan.range_min < ranges) & (ranges < scan.range_max)
-        beam = np.flatnonzero(keep)
-        bearings = (first_bearing + beam.astype(np.float64) * scan.angle_increment).tolist()
+        beams = np.arange(ranges.size)
+        used = (scan.range_min < ranges) & (ranges < scan.range_max)
+        beams, ranges = beams[used], ranges[used]
+        bearings = (robot_yaw + scan.angle_min + beams.astype(np.float64) * scan.angle_increment).tolist()
         # math, not numpy: numpy's cos and sin may differ in the last bit, which can move a cell.
         cos_b = np.array([cos(b) for b in bearings], dtype=np.float64)
         sin_b = np.array([sin(b) for b in bearings], dtype=np.float64)
-        hit_x = robot_x + ranges[beam] * cos_b
-        hit_y = robot_y + ranges[beam] * sin_b
+        hit_x = robot_x + ranges * cos_b
+        hit_y = robot_y + ranges * sin_b
         robot = self.world_to_cell(grid_map, np.array([robot_x]), np.array([robot_y]))
         end_x, end_y = self.world_to_cell(grid_map, hit_x, hit_y)
         return int(robot[0][0]), int(robot[1][0]), end_x, end_y
 
     def traversed(self, start_x, start_y, end_x, end_y):
-        """Every cell the course's raytrace records on the beams from the start to each end."""
+        """Every cell the course's raytrace records on the beams from the start to each end, and its beam."""
         dx = np.abs(end_x - start_x)
         dy = np.abs(end_y - start_y)
         step_x = np.where(end_x > start_x, 1, -1)
@@ -89,22 +100,25 @@ class Mapping:
         dx_j, dy_j = dx[of_y], dy[of_y]
         i_before = ((2 * j + 1) * dx_j + dy_j - 1) // (2 * dy_j)
         y_cells = [start_x + step_x[of_y] * i_before, start_y + step_y[of_y] * j]
+        # An exact tie: the walk also records the cell one x-move ahead.
         tie = (2 * i_before + 1) * dy_j == (2 * j + 1) * dx_j
         tie_cells = [y_cells[0][tie] + step_x[of_y][tie], y_cells[1][tie]]
-        return (
-            np.concatenate((x_cells[0], y_cells[0], tie_cells[0])),
-            np.concatenate((x_cells[1], y_cells[1], tie_cells[1])),
-        )
+        cells_x = np.concatenate((x_cells[0], y_cells[0], tie_cells[0]))
+        cells_y = np.concatenate((x_cells[1], y_cells[1], tie_cells[1]))
+        return cells_x, cells_y, np.concatenate((of_x, of_y, of_y[tie]))
+
+    def is_in_bounds(self, grid_map, x, y):
+        return (0 <= x) & (x < grid_map.get_width()) & (0 <= y) & (y < grid_map.get_height())
 
     def update_map(self, grid_map, pose, scan):
         cells = self.mirror(grid_map)
-        height, width = cells.shape
         robot_x, robot_y, end_x, end_y = self.beam_ends(grid_map, pose, scan)
-        free_x, free_y = self.traversed(robot_x, robot_y, end_x, end_y)
-        inside = (free_x >= 0) & (free_x < width) & (free_y >= 0) & (free_y < height)
-        free_x, free_y = free_x[inside], free_y[inside]
-        inside = (end_x >= 0) & (end_x < width) & (end_y >= 0) & (end_y < height)
-        end_x, end_y = end_x[inside], end_y[inside]
+        end_beam = np.arange(end_x.size)
+        free_x, free_y, free_beam = self.traversed(robot_x, robot_y, end_x, end_y)
+        inside = self.is_in_bounds(grid_map, free_x, free_y)
+        free_x, free_y, free_beam = free_x[inside], free_y[inside], free_beam[inside]
+        inside = self.is_in_bounds(grid_map, end_x, end_y)
+        end_x, end_y, end_beam = end_x[inside], end_y[inside], end_beam[inside]
 
         update = OccupancyGridUpdate()
         update.header.frame_id = grid_map.get_frame_id()
