@@ -16,6 +16,7 @@ __all__ = [
     "child_pool",
     "cli",
     "config",
+    "course_cases",
     "difference_pictures",
     "expected",
     "feedback",

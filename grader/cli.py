@@ -21,6 +21,7 @@ from mapping_assignment.atomic_write import write_text_atomically
 from . import config
 from .batch import grade_class, secret_paths_for
 from .cgroup import available_cores
+from .course_cases import CourseCasesError, hidden_case_count
 from .feedback import write_pictures, write_replays
 from .gradescope_results import failure_results, submission_results
 from .grading import GradeSettings
@@ -160,17 +161,27 @@ def case_selection(args: argparse.Namespace, cases: list[GradingCase]) -> CaseSe
     """Which of the course's cases ``cases`` are: the course's own (a grade), one suite of them, or a few given."""
     testcases = _testcases(args.testcases)
     public = count_cases(testcases / "public")
-    hidden = count_cases(testcases / "hidden") if (testcases / "hidden").is_dir() else config.COURSE_HIDDEN_CASES
+    try:
+        # The student kit has no hidden case: it counts them from the file its build wrote.
+        hidden = hidden_case_count(testcases, "hidden")
+    except CourseCasesError as error:
+        # Only the line under the table needs the count: grading goes on, and the line says no more than it knows.
+        print(f"warning: {error}; the total cannot say how many cases the course grades", file=sys.stderr)
+        hidden = None
     graded_hidden = sum(case.hidden for case in cases)
+    graded_course_cases = sum(case.noise is None for case in cases)
     if args.cases:
         kind = "given"
     elif graded_hidden and graded_hidden == len(cases):
         kind = "hidden"
     elif graded_hidden:
         kind = "course"
+    elif hidden == 0 and graded_course_cases and graded_course_cases == public:
+        kind = "course"  # a course without hidden cases grades its public ones: their total is the grade
     else:
         kind = "public"
-    return CaseSelection(kind, public + hidden, hidden)  # type: ignore[arg-type]
+    course_cases = None if hidden is None else public + hidden
+    return CaseSelection(kind, course_cases, hidden)  # type: ignore[arg-type]
 
 
 def _report(args: argparse.Namespace, results: list[SubmissionResult], selection: CaseSelection) -> None:

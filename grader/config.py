@@ -12,8 +12,11 @@ Scoring (the course's Kattis rules), per case:
   every scan's update is valid and the inflated map is the reference's.
 
 A grade needs at least ``points_per_case * number_of_cases`` points, for
-the first entry of ``GRADE_THRESHOLDS`` that is met: with the course's
-eight cases that is 88 for C and 80 for E, else ``FAIL_GRADE``.
+the first entry of ``GRADE_THRESHOLDS`` that is met (C every point, E every
+E point), else ``FAIL_GRADE``. The number of cases is the case set's: the
+suites' folders under ``testcases/`` (and in the student kit, which has no
+hidden case, ``testcases/course_cases.json``; see ``grader.course_cases``),
+never a setting here.
 
 The noise level (an optional extension, ``grader.noise_score``) is scored
 apart and never changes these totals or grades. Per noisy case the final
@@ -35,8 +38,9 @@ naive F1 is at least ``NOISE_MIN_F1_GAP`` below the counting reference's.
 The noisy cases are graded with ``--suite noise``, and with every suite
 when ``NOISE_IN_ALL_SUITES`` is True.
 
->>> grade_for(88, 8), grade_for(80, 8), grade_for(79, 8), grade_for(11, 1)
-('C', 'E', 'F', 'C')
+>>> cases = 5
+>>> [grade_for(points, cases) for points in (POINTS_PER_CASE * cases, E_POINTS * cases, E_POINTS * cases - 1)]
+['C', 'E', 'F']
 """
 
 from __future__ import annotations
@@ -46,7 +50,6 @@ import json
 
 __all__ = [
     "AS_LIMIT_BYTES",
-    "COURSE_HIDDEN_CASES",
     "CPU_FACTOR",
     "CPU_FLOOR_S",
     "CPU_LIMIT_MARGIN_S",
@@ -124,10 +127,6 @@ NOISE_IN_ALL_SUITES = False
 # verdict and points only, unless the grader is run with --reveal-hidden.
 HIDDEN_SUITES: tuple[str, ...] = ("hidden", "noise_hidden")
 REVEAL_HIDDEN_DETAILS = False
-# How many hidden cases the course grades: the student kit has none of them, yet its total says how many
-# there are ("public cases: 44/44; the course grades 8 cases, 4 of them hidden"). A test checks it against
-# testcases/hidden.
-COURSE_HIDDEN_CASES = 4
 FIRST_CELLS_SHOWN = 5  # coordinates listed when cells differ
 # What a run printed: all of it when it is at most OUTPUT_LINES_SHOWN lines (and kept whole), else how
 # many lines it printed and the last OUTPUT_TAIL_LINES, each cut to OUTPUT_LINE_CHARS characters.

@@ -2,12 +2,15 @@
 
 The shape (Gradescope's autograder specification)::
 
-    {"score": 80, "execution_time": 41, "output": "Total 80/88 points: grade E.",
+    {"score": <total>, "execution_time": 41, "output": "Total <total>/<max> points: grade E.",
      "visibility": "visible", "stdout_visibility": "hidden",
-     "tests": [{"name": "square_room (E)", "number": "1.1", "score": 10, "max_score": 10,
+     "tests": [{"name": "square_room (E)", "number": "1.1", "score": <E_POINTS>, "max_score": <E_POINTS>,
                 "status": "passed", "visibility": "visible", "output": "..."},
-               {"name": "square_room (C)", "number": "1.2", "score": 1, "max_score": 1,
+               {"name": "square_room (C)", "number": "1.2", "score": <C_POINTS>, "max_score": <C_POINTS>,
                 "status": "passed", "visibility": "visible", "output": "..."}, ...]}
+
+``<max>`` is ``config.POINTS_PER_CASE`` times the number of cases graded,
+and the grade is ``config.grade_for``'s.
 
 Each case gives two tests: its E level (``config.E_POINTS``, the occupied
 cells) and its C level (``config.C_POINTS``: the map cell for cell, every
@@ -118,10 +121,13 @@ def case_tests(case: CaseResult, number: int) -> tuple[GradescopeTest, Gradescop
     """The E and C tests of ``case``, the ``number``-th case.
 
     >>> from grader.scoring import Checks
-    >>> case = CaseResult("room", True, Verdict.WA, 10, 0, 10, 11, Checks(None, None, None), 1.0, 1.0, "hidden")
+    >>> e_only = (config.E_POINTS, 0, config.E_POINTS, config.POINTS_PER_CASE)  # e, c, points, max_points
+    >>> case = CaseResult("room", True, Verdict.WA, *e_only, Checks(None, None, None), 1.0, 1.0, "hidden")
     >>> e, c = case_tests(case, 3)
-    >>> (e.name, e.number, e.score, e.max_score, e.visibility), (c.name, c.number, c.score, c.max_score)
-    (('room (E)', '3.1', 10, 10, 'after_published'), ('room (C)', '3.2', 0, 1))
+    >>> (e.name, e.number, e.visibility), (c.name, c.number, c.score)
+    (('room (E)', '3.1', 'after_published'), ('room (C)', '3.2', 0))
+    >>> (e.score, e.max_score, c.max_score) == (config.E_POINTS, config.E_POINTS, config.C_POINTS)
+    True
     """
     visibility: Visibility = "after_published" if case.hidden else "visible"
     return (

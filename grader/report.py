@@ -3,11 +3,11 @@
 The JSON record of a submission (``schema`` 1; keys are only ever added)::
 
     {"schema": 1, "submission": "alice", "path": ".../alice/mapping.py",
-     "total": 80, "max": 88, "grade": "E", "key": "<rerun hash>",
+     "total": <points>, "max": <POINTS_PER_CASE x cases>, "grade": "E", "key": "<rerun hash>",
      "sandbox": {"mode": "bubblewrap", "user": ..., "namespaces": ..., "files": ...,
                  "memory": ..., "limits": "all set"},
      "cases": [{"name": "stage_1", "hidden": false, "verdict": "WA",
-                "e": 10, "c": 0, "points": 10, "max_points": 11,
+                "e": <E_POINTS>, "c": 0, "points": <E_POINTS>, "max_points": <POINTS_PER_CASE>,
                 "checks": {"map": false, "updates": true, "inflated": true},
                 "time_s": 6.5, "cpu_s": 6.5, "wall_s": 6.6, "message": "...",
                 "details": ["map: ..."],
@@ -17,9 +17,9 @@ The JSON record of a submission (``schema`` 1; keys are only ever added)::
 With noisy cases graded (the noise level, outside ``total`` and
 ``grade``), the record also holds, after ``cases``::
 
-     "noise_total": 27.3, "noise_max": 30,
+     "noise_total": 27.3, "noise_max": <NOISE_POINTS_PER_CASE x noisy cases>,
      "noise_cases": [{"name": "noisy_glass_office", "hidden": false, "verdict": "WA",
-                      "points": 7.3, "max_points": 10, "taken": true, "updates_valid": true,
+                      "points": 7.3, "max_points": <NOISE_POINTS_PER_CASE>, "taken": true, "updates_valid": true,
                       "scores": {"precision": 0.85, "recall": 0.9, "f1": 0.87, "free_mapped_free": 0.96,
                                  "trail_cells": 0, "trail_left_occupied": 0,
                                  "predicted_occupied": 2800, "true_occupied": 1621},

@@ -14,7 +14,8 @@ reading the text:
 
 >>> from grader.scoring import Checks
 >>> details = (Detail(CheckName.OCCUPIED, "E: 3 cells"), Detail(CheckName.MAP, "map: 3 cells"))
->>> case = CaseResult("room", False, Verdict.WA, 0, 0, 0, 11, Checks(False, True, True), 1.0, 1.0, "", details)
+>>> checks = Checks(False, True, True)
+>>> case = CaseResult("room", False, Verdict.WA, 0, 0, 0, config.POINTS_PER_CASE, checks, 1.0, 1.0, "", details)
 >>> case.detail_lines("E"), case.detail_lines("C"), case.detail_lines()
 (('E: 3 cells',), ('map: 3 cells',), ('E: 3 cells', 'map: 3 cells'))
 """

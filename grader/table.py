@@ -24,15 +24,18 @@ class CaseSelection(NamedTuple):
     ``course``: the course's cases, public and hidden (a grade); ``public``
     or ``hidden``: one suite of them; ``given``: the cases named on the
     command line. ``course_cases`` and ``hidden_cases`` are what the course
-    grades, for the others' line.
+    grades, for the others' line; None where this copy cannot tell (no
+    hidden cases and no ``testcases/course_cases.json``).
 
-    >>> CaseSelection("public", 8, 4).total_line("44/44")
-    'public cases: 44/44; the course grades 8 cases, 4 of them hidden'
+    >>> CaseSelection("public", 6, 3).total_line("33/33")
+    'public cases: 33/33; the course grades 6 cases, 3 of them hidden'
+    >>> CaseSelection("public", None, None).total_line("33/33")
+    "public cases: 33/33; no grade without the course's hidden cases"
     """
 
     kind: Literal["course", "public", "hidden", "given"]
-    course_cases: int = 0
-    hidden_cases: int = 0
+    course_cases: int | None = 0
+    hidden_cases: int | None = 0
 
     @property
     def graded(self) -> bool:
@@ -45,7 +48,15 @@ class CaseSelection(NamedTuple):
 
     def total_line(self, points: str) -> str:
         """The line that says what a total of ``points`` is (every kind but ``course``, whose line is its grade)."""
-        course = f"the course grades {self.course_cases} cases, {self.hidden_cases} of them hidden"
+        if self.course_cases is None or self.hidden_cases is None:
+            # How many cases the course grades is not known here, so the line says only why it is no grade.
+            reasons = {
+                "public": "no grade without the course's hidden cases",
+                "given": "no grade from a part of the cases",
+            }
+            return f"{self.label}: {points}; {reasons.get(self.kind, 'no grade')}"
+        cases = "1 case" if self.course_cases == 1 else f"{self.course_cases} cases"
+        course = f"the course grades {cases}, {self.hidden_cases} of them hidden"
         if self.kind == "given":
             return f"{self.label}: {points}; no grade from a part of the cases ({course})"
         return f"{self.label}: {points}; {course}"

@@ -9,19 +9,20 @@ writes, from the graded cases and the kit's own code, a package in the
   ``problem_statement/problem.en.tex``;
 * ``data/sample/``: the first scan of each public case (``SAMPLE_SCANS``;
   problemtools prints every sample in the statement), judged but worth
-  nothing; ``data/secret/``: all the cases, 10 + 1 points each;
-  ``testdata.yaml`` files that sum the points;
+  nothing; ``data/secret/``: all the cases, ``config.POINTS_PER_CASE``
+  points each (``E_POINTS`` + ``C_POINTS``); ``testdata.yaml`` files that
+  sum the points, so the most a submission gets follows the case set;
 * ``include/python3/``: the judge's ``main.py`` and the kit modules it
   imports, so a submission is the student's ``mapping.py`` alone;
 * ``input_validators/mapping/`` and ``output_validators/mapping/``: the
   programs of ``kattis.input_validator`` and ``kattis.output_validator``,
   with the grader's scoring modules;
 * ``submissions/``: ``accepted/fast_reference`` (the vectorized reference,
-  88 points) and ``accepted/model_answer`` (the readable reference, which
+  every point) and ``accepted/model_answer`` (the readable reference, which
   sets the time limit a plain-Python solution gets), ``partially_accepted/``
   ``e_level`` (occupied cells only) and ``whole_map_update`` (updates of
-  the whole map), 80 points each, and ``wrong_answer/stub`` (the student
-  stub, 0 points).
+  the whole map), every E point each, and ``wrong_answer/stub`` (the
+  student stub, 0 points).
 
 Beside the package (in its parent folder) it writes ``languages.yaml``, which
 ``verifyproblem`` reads from there: it runs Python 3 with ``--python`` (this
@@ -55,7 +56,16 @@ from mapping_assignment.atomic_write import write_text_atomically
 from shipping.closure import ClosureError, module_closure
 from shipping.never_shipped import SOLUTIONS
 
-__all__ = ["DEFAULT_OUT", "LANGUAGE", "REPO", "BuildError", "PackageSummary", "build_package", "main"]
+__all__ = [
+    "DEFAULT_OUT",
+    "LANGUAGE",
+    "REPO",
+    "BuildError",
+    "PackageSummary",
+    "build_package",
+    "grade_rules_text",
+    "main",
+]
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_OUT = Path("dist/kattis/mapping")
@@ -124,6 +134,19 @@ def _program(entry: str, allowed: tuple[str, ...] = ()) -> dict[PurePosixPath, s
     return program
 
 
+def grade_rules_text(case_count: int) -> str:
+    """The course's grades over ``case_count`` cases (``config.GRADE_THRESHOLDS``) as the statement's sentence.
+
+    >>> text = grade_rules_text(5)  # C needs every point, E every E point
+    >>> f"At least {config.POINTS_PER_CASE * 5} points give grade C" in text, f"{config.E_POINTS * 5} grade E" in text
+    (True, True)
+    """
+    (best, best_per_case), *others = config.GRADE_THRESHOLDS
+    parts = [f"At least {best_per_case * case_count} points give grade {best}"]
+    parts += [f"at least {per_case * case_count} grade {grade}" for grade, per_case in others]
+    return ", ".join(parts) + f"; fewer give grade {config.FAIL_GRADE}."
+
+
 def _testdata(cases: Sequence[CaseFiles], group: str, flags: str, score_range: str) -> str:
     lines = [f"# {group}: {len(cases)} cases, 0 to {score_range.split()[1]} points."]
     lines += [f"#   {case.name}: {case.description}" for case in cases]
@@ -159,8 +182,7 @@ def _tree(samples: Sequence[CaseFiles], secret: Sequence[CaseFiles], public: Seq
             "CASE_POINTS": per_case,
             "E_POINTS": config.E_POINTS,
             "C_POINTS": config.C_POINTS,
-            "CASE_POINTS_TOTAL": per_case * len(secret),
-            "E_POINTS_TOTAL": config.E_POINTS * len(secret),
+            "GRADE_RULES": grade_rules_text(len(secret)),
             "SAMPLE_SCANS": "the first scan" if SAMPLE_SCANS == 1 else f"the first {SAMPLE_SCANS} scans",
             "PUBLIC_NAMES": ", ".join(r"\texttt{" + name.replace("_", r"\_") + "}" for name in public),
         },
@@ -272,7 +294,7 @@ def build_package(
     """Build the package at ``out`` (replacing it); ``BuildError`` when the cases or the code do not fit."""
     out = Path(out).absolute()
     try:
-        # The course's 88-point problem: never the noise level's cases, whatever the config says.
+        # The course's E/C problem: never the noise level's cases, whatever the config says.
         public = load_cases(find_case_paths(None, "public", Path(testcases), noise=False))
         hidden = load_cases(find_case_paths(None, "hidden", Path(testcases), noise=False))
         samples = [case_files(case, SAMPLE_SCANS) for case in public]

@@ -6,7 +6,7 @@ report of the judge's ``main.py``, on standard input. It scores the report
 against the answer file (``kattis.judging``) and ends as the problem format
 asks of a validator for a scoring problem:
 
-* exit 42 (accepted) with the case's points, 1 to 11, in ``score.txt``;
+* exit 42 (accepted) with the case's points, 1 to ``config.POINTS_PER_CASE``, in ``score.txt``;
 * exit 43 (wrong answer) when the case earns no point, or the output is not
   a report, is cut short or contradicts itself;
 * any other exit code (a judge error) when the answer file is unreadable.

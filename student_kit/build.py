@@ -3,7 +3,9 @@
 The kit is built from the repository's own files, never from a copy kept
 by hand: ``student_kit.contents`` lists every file (an allow-list), the
 README and Makefile are filled in from the repository (the grading rules
-of ``grader/config.py``, the public cases and their descriptions), the
+of ``grader/config.py``, the public cases and their descriptions),
+``testcases/course_cases.json`` holds how many cases each hidden suite has
+(counted at build time, never a name: ``grader.course_cases``), the
 student file gets the docstrings of its hint level (``course``, the default:
 the course's wording and the rules cell-exact grading needs; ``full``: step
 by step, as the repository has it), and in the ``stub`` variant its
@@ -33,10 +35,11 @@ import importlib.util
 import os
 import sys
 from collections.abc import Sequence
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 from types import ModuleType
 from typing import NamedTuple
 
+from grader.course_cases import COURSE_CASES_NAME, course_cases_text
 from grader.difference_pictures import ZOOM_CELLS
 from mapping_assignment.atomic_write import write_bytes_atomically
 from mapping_assignment.cells import DIFFERENCE_KINDS, UNUSUAL_DIFFERENCE
@@ -61,6 +64,7 @@ from .working_raytrace import working_raytraces
 from .zip_file import deterministic_zip
 
 __all__ = [
+    "COURSE_CASES_FILE",
     "DEFAULT_OUTPUTS",
     "PROBE_SEGMENTS",
     "REPO_ROOT",
@@ -69,6 +73,7 @@ __all__ = [
     "build_kit",
     "check_kit",
     "default_output",
+    "hidden_case_counts",
     "kit_files",
     "main",
     "template_values",
@@ -79,6 +84,8 @@ DEFAULT_OUTPUTS: dict[Raytrace, str] = {
     "given": "dist/mapping_assignment_kit.zip",
     "stub": "dist/mapping_assignment_kit_raytrace_stub.zip",
 }
+# The kit has no hidden case, yet its grader's total says how many the course grades: it reads them here.
+COURSE_CASES_FILE = f"testcases/{COURSE_CASES_NAME}"
 _RUN_CASE = "square_room"  # make run's case when the kit has it: the course's own setting
 _REFERENCE = "reference/mapping.py"  # the course's raytrace, which the check's segments are computed with
 # The segments a function of the kit is tried on (see student_kit.working_raytrace): the first ones of the
@@ -102,6 +109,11 @@ class KitReport(NamedTuple):
 
 def _case_names(folder: Path) -> list[str]:
     return sorted(p.name for p in folder.iterdir() if (p / "case.txt").is_file()) if folder.is_dir() else []
+
+
+def hidden_case_counts(repo: Path) -> dict[str, int]:
+    """How many cases each hidden suite of ``repo`` holds, by the suite's folder name (``hidden``, ...)."""
+    return {PurePosixPath(suite).name: len(_case_names(repo / suite)) for suite in HIDDEN_SUITES}
 
 
 def _grading_rules(repo: Path) -> ModuleType:
@@ -208,6 +220,7 @@ def kit_files(raytrace: Raytrace, repo: Path = REPO_ROOT, hints: Hints = "course
             files[entry.kit_path] = content
         if raytrace == "stub":
             files[DATA_FILE] = traversal_data(repo / _REFERENCE)
+        files[COURSE_CASES_FILE] = course_cases_text(hidden_case_counts(repo)).encode("utf-8")
     except (ContentsError, TemplateError, RaytraceStubError, HintsError, OSError, UnicodeDecodeError) as error:
         raise KitBuildError(str(error)) from None
     except ValueError as error:  # the reference's raytrace gave cells that are no traversal

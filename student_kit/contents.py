@@ -22,6 +22,10 @@ Python files
     Every public case of the noise level with the files of
     ``NOISE_CASE_FILES``: the same but the reference's changes, and the
     truth (``truth_map.png``), the movers' cells and the score bands.
+``testcases/course_cases.json``
+    How many cases each hidden suite holds, for the total under the
+    table (``grader.course_cases``): written by ``student_kit.build``, which
+    counts them, like ``raytrace_segments.json``; no case's name.
 ``README.md``, ``Makefile``, ``requirements.txt``, ``.gitignore``
     The kit's own files, from ``student_kit/kit_files/`` (README and
     Makefile filled in for the variant by ``student_kit.template``).

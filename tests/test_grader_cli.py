@@ -21,6 +21,8 @@ from mapping_assignment.render import picture_scale, read_map_png
 
 CASE_KEYS = {"name", "hidden", "verdict", "e", "c", "points", "max_points", "checks", "time_s", "wall_s", "message"}
 LIMITS = ["--cpu-limit", "5", "--wall-limit", "10", "--jobs", "2"]
+FULL = config.POINTS_PER_CASE  # one case's every point
+E_ONLY = config.E_POINTS  # one case's E points, without the C point
 
 
 def public_total(points: str) -> str:
@@ -45,10 +47,16 @@ def grade(*args: object) -> int:
 def test_reference_gets_every_point_and_grade_c(suite: Path, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     assert grade(REFERENCE, "--testcases", suite, "--json", tmp_path / "record.json") == 0
     table = capsys.readouterr().out
-    assert "public_1" in table and "hidden_1" in table and "22/22   grade C" in table
+    assert "public_1" in table and "hidden_1" in table and f"{2 * FULL}/{2 * FULL}   grade C" in table
     document = json.loads((tmp_path / "record.json").read_text())
     assert {"schema", "submission", "path", "total", "max", "grade", "key", "sandbox", "cases"} <= set(document)
-    assert (document["submission"], document["total"], document["max"], document["grade"]) == ("reference", 22, 22, "C")
+    every_point = 2 * FULL  # the suite's two cases
+    assert (document["submission"], document["total"], document["max"], document["grade"]) == (
+        "reference",
+        every_point,
+        every_point,
+        "C",
+    )
     assert [case["verdict"] for case in document["cases"]] == ["AC", "AC"]
     assert all(CASE_KEYS <= set(case) for case in document["cases"])
     assert document["cases"][0]["checks"] == {"map": True, "updates": True, "inflated": True}
@@ -59,7 +67,7 @@ def test_stub_is_graded_wa_with_what_failed(suite: Path, capsys: pytest.CaptureF
     out = capsys.readouterr().out
     assert "public_1" in out and "hidden_1" not in out
     assert "WA (wrong answer)" in out and "cells differ from the C-level map" in out
-    assert public_total("0/11") in out and "grade F" not in out
+    assert public_total(f"0/{FULL}") in out and "grade F" not in out
 
 
 def test_hidden_case_details_need_reveal_hidden(suite: Path, tmp_path: Path) -> None:
@@ -78,7 +86,8 @@ def test_e_level_solution_gets_the_e_points_and_grade_e(suite: Path, tmp_path: P
     )
     assert grade(e_level, "--testcases", suite, "--suite", "public") == 0
     out = capsys.readouterr().out
-    assert public_total("10/11") in out and "grade E" not in out and "failed: map (C), inflated map (C)" in out
+    assert public_total(f"{E_ONLY}/{FULL}") in out and "grade E" not in out
+    assert "failed: map (C), inflated map (C)" in out
 
 
 def test_update_of_the_whole_map_costs_the_c_point(suite: Path, tmp_path: Path, capsys) -> None:
@@ -94,7 +103,7 @@ def test_update_of_the_whole_map_costs_the_c_point(suite: Path, tmp_path: Path, 
     )
     assert grade(whole_map, "--testcases", suite, "--suite", "public") == 0
     out = capsys.readouterr().out
-    assert "10/11" in out and "the first is scan 0 (log line 1): update x=0, y=0, width=60, height=60" in out
+    assert f"{E_ONLY}/{FULL}" in out and "the first is scan 0 (log line 1): update x=0, y=0, width=60, height=60" in out
     assert "(yours covers x 0..59, y 0..59): the rectangle reaches beyond the cells the reference wrote" in out
     assert "; valid: a rectangle holding x " in out and "(the cells the reference wrote)" in out
 
@@ -104,7 +113,7 @@ def test_update_values_as_unsigned_bytes_are_accepted(suite: Path, tmp_path: Pat
         tmp_path, "unsigned.py", {"update.data = [grid_map[x, y]": "update.data = [int(grid_map[x, y]) % 256"}
     )
     assert grade(unsigned, "--testcases", suite, "--suite", "public") == 0
-    assert public_total("11/11") in capsys.readouterr().out
+    assert public_total(f"{FULL}/{FULL}") in capsys.readouterr().out
 
 
 def test_submission_folder_may_import_its_own_modules(suite: Path, tmp_path: Path, capsys) -> None:
@@ -114,14 +123,15 @@ def test_submission_folder_may_import_its_own_modules(suite: Path, tmp_path: Pat
     )
     (folder / "geometry_help.py").write_text("from math import atan2, cos, sin  # noqa: F401\n")
     assert grade(folder, "--testcases", suite, "--suite", "public") == 0
-    assert public_total("11/11") in capsys.readouterr().out
+    assert public_total(f"{FULL}/{FULL}") in capsys.readouterr().out
 
 
 def test_raw_course_log_is_graded_on_the_course_map(tmp_path: Path, capsys) -> None:
     log = tmp_path / "tiny_run.txt"
     write_log(log, small_records(2))
     assert grade(REFERENCE, "--cases", log) == 0
-    assert "tiny_run" in (out := capsys.readouterr().out) and given_total("11/11") in out and "grade C" not in out
+    out = capsys.readouterr().out
+    assert "tiny_run" in out and given_total(f"{FULL}/{FULL}") in out and "grade C" not in out
 
 
 def class_folder(root: Path) -> Path:
@@ -143,9 +153,9 @@ def test_class_is_graded_into_records_and_a_gradebook(suite: Path, tmp_path: Pat
     rows = list(csv.reader(book.read_text().splitlines()))
     assert rows[0] == ["student", "public_1", "hidden_1", "total", "max", "grade"]
     assert rows[1:] == [
-        ["alice", "11", "11", "22", "22", "C"],
-        ["bob", "0", "0", "0", "22", "F"],
-        ["carol", "0", "0", "0", "22", "F"],
+        ["alice", str(FULL), str(FULL), str(2 * FULL), str(2 * FULL), "C"],
+        ["bob", "0", "0", "0", str(2 * FULL), "F"],
+        ["carol", "0", "0", "0", str(2 * FULL), "F"],
     ]
     carol = json.loads((out / "carol.json").read_text())
     assert [case["verdict"] for case in carol["cases"]] == ["RTE", "RTE"]
@@ -161,7 +171,8 @@ def test_rerun_regrades_only_what_changed(suite: Path, tmp_path: Path, capsys) -
     (students / "bob" / "my_solution.py").write_text(REFERENCE.read_text())
     assert grade(students, "--testcases", suite, "--out", out) == 0
     lines = {line.split()[0]: line for line in capsys.readouterr().out.splitlines()}
-    assert "(unchanged)" in lines["alice"] and "(unchanged)" not in lines["bob"] and "22/22" in lines["bob"]
+    assert "(unchanged)" in lines["alice"] and "(unchanged)" not in lines["bob"]
+    assert f"{2 * FULL}/{2 * FULL}" in lines["bob"]
     after = {path.name: path.stat().st_mtime_ns for path in out.glob("*.json")}
     assert after["alice.json"] == before["alice.json"] and after["bob.json"] != before["bob.json"]
 
@@ -232,11 +243,6 @@ def test_feedback_pictures_show_expected_got_and_difference(suite: Path, tmp_pat
     assert not (pictures / "mapping_assignment" / "hidden_1").exists()
 
 
-def test_the_kits_count_of_hidden_cases_is_the_repositorys() -> None:
-    hidden = [path for path in (REPO / "testcases" / "hidden").iterdir() if (path / "case.txt").is_file()]
-    assert config.COURSE_HIDDEN_CASES == len(hidden)
-
-
 def test_scan_limit_is_on_for_students_and_off_for_make_grade() -> None:
     from grader.cli import build_parser
 
@@ -251,7 +257,7 @@ def test_case_directory_with_other_map_parameters(tmp_path: Path, capsys) -> Non
     params = MapParams("odom", 0.1, 40, 30, -2.0, -1.5, 0.3, 1)
     case = write_case(tmp_path / "cases" / "rotated", small_records(3), params)
     assert grade(REFERENCE, "--cases", case) == 0
-    assert given_total("11/11") in capsys.readouterr().out
+    assert given_total(f"{FULL}/{FULL}") in capsys.readouterr().out
 
 
 def test_submission_right_in_tmp_is_graded(suite: Path, capsys) -> None:
@@ -261,7 +267,7 @@ def test_submission_right_in_tmp_is_graded(suite: Path, capsys) -> None:
         assert grade(loose, "--testcases", suite, "--suite", "public") == 0
     finally:
         loose.unlink()
-    assert public_total("11/11") in capsys.readouterr().out
+    assert public_total(f"{FULL}/{FULL}") in capsys.readouterr().out
 
 
 def test_grader_failure_on_a_case_is_je_and_the_class_goes_on(

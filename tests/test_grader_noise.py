@@ -32,7 +32,7 @@ from grader.report import gradebook_text, read_record, record
 from grader.results import NoiseCaseResult, SubmissionResult
 from grader.scoring import Checks
 from grader.submissions import find_submissions
-from grader.suite import GradingCase, find_case_paths, load_cases
+from grader.suite import GradingCase, count_cases, find_case_paths, load_cases
 from grader.verdict import Verdict
 from gradescope.build import autograder_entries
 from mapping_assignment.cells import FALSE_OCCUPIED_COLOUR, MISSED_WALL_COLOUR, TRAIL_COLOUR
@@ -42,9 +42,12 @@ from scripts.make_noise_testcases import NOISE_CASES, generate_noise_case
 SOLUTIONS = REPO / "tests" / "solutions"
 COUNTING = SOLUTIONS / "counting_mapping.py"
 COURSE_STYLE = SOLUTIONS / "course_style_mapping.py"
-VECTORIZED = REPO / "bench" / "vectorized_submission.py"
+VECTORIZED = REPO / "reference" / "vectorized_mapping.py"
 TESTCASES = REPO / "testcases"
 PUBLIC_NOISE = sorted(p.name for p in (TESTCASES / "noise_public").iterdir() if (p / "case.txt").is_file())
+# The course's E/C cases, public and hidden, as the shipped case set has them.
+COURSE_CASES = count_cases(TESTCASES / "public") + count_cases(TESTCASES / "hidden")
+NOISY_CASES = sum(count_cases(TESTCASES / suite) for suite in config.NOISE_SUITES)
 BAND_CASE = "noisy_glass_office"  # where the naive and one-hit variants are graded
 SHORT_SPEC = next(spec for spec in NOISE_CASES if spec.name == "person_in_the_hall")._replace(duration=4.0)
 
@@ -195,19 +198,21 @@ def test_hidden_noisy_cases_show_the_verdict_and_points_only(short, students, sh
 
 
 def _with_course_cases(result: SubmissionResult, short_suite: Path) -> SubmissionResult:
-    """``result`` as if it had also got every point on the course's eight cases."""
+    """``result`` as if it had also got every point on the course's cases."""
     [small] = load_cases(find_case_paths(None, "public", short_suite, noise=False))
-    perfect = case_result(small, Verdict.AC, "")._replace(e=10, c=1, points=11, checks=Checks(True, True, True))
-    cases = tuple(perfect._replace(name=f"course_{number}") for number in range(1, 9))
+    every = {"e": config.E_POINTS, "c": config.C_POINTS, "points": config.POINTS_PER_CASE}
+    perfect = case_result(small, Verdict.AC, "")._replace(**every, checks=Checks(True, True, True))
+    cases = tuple(perfect._replace(name=f"course_{number}") for number in range(1, COURSE_CASES + 1))
     return result._replace(cases=cases)
 
 
-def test_records_gradebook_and_gradescope_keep_the_88_points_apart(whole, short_suite, tmp_path) -> None:
+def test_records_gradebook_and_gradescope_keep_the_course_points_apart(whole, short_suite, tmp_path) -> None:
     result = _with_course_cases(whole["counting"], short_suite)
-    assert (result.total, result.max, result.grade, result.noise_total) == (88, 88, "C", 30.0)
+    full_marks = config.POINTS_PER_CASE * COURSE_CASES
+    assert (result.total, result.max, result.grade, result.noise_total) == (full_marks, full_marks, "C", 30.0)
     document = record(result)
-    assert (document["total"], document["max"], document["grade"]) == (88, 88, "C")
-    assert (document["noise_total"], document["noise_max"], len(document["cases"])) == (30.0, 30, 8)
+    assert (document["total"], document["max"], document["grade"]) == (full_marks, full_marks, "C")
+    assert (document["noise_total"], document["noise_max"], len(document["cases"])) == (30.0, 30, COURSE_CASES)
     keys = {"name", "hidden", "verdict", "points", "max_points", "taken", "updates_valid", "scores", "message"}
     assert all(keys <= set(entry) for entry in document["noise_cases"])
     assert document["noise_cases"][0]["scores"]["f1"] == result.noise[0].score.f1
@@ -218,14 +223,15 @@ def test_records_gradebook_and_gradescope_keep_the_88_points_apart(whole, short_
     rows = list(csv.reader(io.StringIO(gradebook_text([result, whole["course_style"]]))))
     noise_columns = [f"{name} (noise)" for name in PUBLIC_NOISE]
     assert rows[0][9:12] == ["total", "max", "grade"] and rows[0][12:] == [*noise_columns, "noise_total", "noise_max"]
-    assert rows[1][9:] == ["88", "88", "C", "10", "10", "10", "30", "30"]
+    assert rows[1][9:] == [str(full_marks), str(full_marks), "C", "10", "10", "10", "30", "30"]
     assert rows[2][-2:] == ["0", "30"]
     gradescope = submission_results(result, 10.0)
-    assert gradescope["score"] == 88 and gradescope["extra_data"]["noise"] == {"total": 30.0, "max": 30}
+    assert gradescope["score"] == full_marks and gradescope["extra_data"]["noise"] == {"total": 30.0, "max": 30}
     noise_tests = [test for test in gradescope["tests"] if test["name"].endswith("(noise)")]
-    assert [test["name"] for test in noise_tests] == noise_columns and len(gradescope["tests"]) == 16 + 3
+    assert [test["name"] for test in noise_tests] == noise_columns
+    assert len(gradescope["tests"]) == 2 * COURSE_CASES + len(PUBLIC_NOISE)  # an E and a C test per case
     assert all(test["max_score"] == 10 and test["score"] == 10 and test["status"] == "passed" for test in noise_tests)
-    assert noise_tests[0]["number"] == "9.1" and "F1" in noise_tests[0]["output"]
+    assert noise_tests[0]["number"] == f"{COURSE_CASES + 1}.1" and "F1" in noise_tests[0]["output"]
 
 
 def test_cli_reports_the_level_on_its_own_lines_and_draws_it(students, short_suite, tmp_path, capsys) -> None:
@@ -236,10 +242,11 @@ def test_cli_reports_the_level_on_its_own_lines_and_draws_it(students, short_sui
     assert main(["grade", *map(str, arguments), "--feedback", str(tmp_path / "feedback"), "--jobs", "2"]) == 0
     text = capsys.readouterr().out
     # Cases named one by one: the total is printed without a grade.
-    assert "cases given: 11/11; no grade from a part of the cases" in text and "grade C" not in text
+    every_point = f"{config.POINTS_PER_CASE}/{config.POINTS_PER_CASE}"
+    assert f"cases given: {every_point}; no grade from a part of the cases" in text and "grade C" not in text
     assert "noise level (an extension: not part of the total or the grade)" in text
     assert "noise total" in text and "10/10" in text and "precision" in text and "recall" in text
-    assert json.loads((out / "r.json").read_text())["total"] == 11
+    assert json.loads((out / "r.json").read_text())["total"] == config.POINTS_PER_CASE
     assert "short_noise_public (noise)" in (out / "g.csv").read_text()
     folder = tmp_path / "feedback" / "counting" / "short_noise_public"
     assert sorted(p.name for p in folder.iterdir()) == sorted(NOISE_PICTURE_NAMES)
@@ -256,11 +263,11 @@ def test_cli_reports_the_level_on_its_own_lines_and_draws_it(students, short_sui
 def test_suites_take_the_noisy_cases_only_when_asked(tmp_path) -> None:
     noisy = find_case_paths(None, "noise", TESTCASES)
     assert [p.parent.name for p in noisy] == ["noise_public"] * 3 + ["noise_hidden"] * 3
-    assert len(find_case_paths(None, "all", TESTCASES, noise=False)) == 8
-    assert len(find_case_paths(None, "all", TESTCASES, noise=True)) == 14
+    assert len(find_case_paths(None, "all", TESTCASES, noise=False)) == COURSE_CASES
+    assert len(find_case_paths(None, "all", TESTCASES, noise=True)) == COURSE_CASES + NOISY_CASES
     assert {p.parent.name for p in find_case_paths(None, "public", TESTCASES, noise=True)} == {"public", "noise_public"}
     assert config.NOISE_IN_ALL_SUITES is False and "noise_hidden" in config.HIDDEN_SUITES
-    assert len(find_case_paths(None, "all", TESTCASES)) == 8  # the course's default
+    assert len(find_case_paths(None, "all", TESTCASES)) == COURSE_CASES  # the course's default
 
 
 def test_a_case_out_of_time_keeps_its_level(short_suite) -> None:

@@ -9,6 +9,7 @@ import pytest
 
 from conftest import REFERENCE
 from grader.cli import main
+from grader.config import POINTS_PER_CASE
 
 
 @pytest.mark.slow
@@ -17,5 +18,5 @@ def test_reference_passes_an_official_stage_as_a_raw_log(official: Path, tmp_pat
     assert main(["grade", str(REFERENCE), "--cases", str(official / "txt" / "stage_1.txt"), "--json", str(record)]) == 0
     document = json.loads(record.read_text())
     [case] = document["cases"]
-    assert (case["name"], case["verdict"], case["points"]) == ("stage_1", "AC", 11)
+    assert (case["name"], case["verdict"], case["points"]) == ("stage_1", "AC", POINTS_PER_CASE)
     assert case["checks"] == {"map": True, "updates": True, "inflated": True}

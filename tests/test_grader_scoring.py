@@ -47,9 +47,11 @@ def check(update: UpdateFacts, touched: tuple[int, int, int, int] | None = (2, 1
     return summary.first.reason if summary.first else ""
 
 
-def test_grade_thresholds_scale_with_case_count() -> None:
-    assert [config.grade_for(points, 8) for points in (88, 87, 80, 79, 0)] == ["C", "E", "E", "F", "F"]
-    assert config.grade_for(30, 3) == "E" and config.grade_for(33, 3) == "C"
+@pytest.mark.parametrize("cases", [1, 3, 5, 8, 13])
+def test_grade_thresholds_scale_with_case_count(cases: int) -> None:
+    every_point, every_e_point = config.POINTS_PER_CASE * cases, config.E_POINTS * cases
+    points = (every_point, every_point - 1, every_e_point, every_e_point - 1, 0)
+    assert [config.grade_for(total, cases) for total in points] == ["C", "E", "E", "F", "F"]
     assert config.grade_for(0, 0) == config.FAIL_GRADE
 
 

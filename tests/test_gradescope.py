@@ -15,7 +15,7 @@ from typing import Any
 import pytest
 
 from conftest import REPO, STUB
-from grader import gradescope_results
+from grader import config, gradescope_results
 from gradescope import autograde, build, deadline
 from gradescope.autograde import SubmissionProblem, find_mapping_file
 from gradescope.build import BuildError, build_autograder
@@ -264,7 +264,7 @@ def test_stub_scores_zero_with_a_test_per_case_and_level(root: Path) -> None:
     hidden = {f"{name} ({level})" for name in case_names("hidden") for level in ("E", "C")}
     for test in document["tests"]:
         assert test["score"] == 0 and test["status"] == "failed"
-        assert test["max_score"] == (10 if test["name"].endswith("(E)") else 1)
+        assert test["max_score"] == (config.E_POINTS if test["name"].endswith("(E)") else config.C_POINTS)
         assert test["visibility"] == ("after_published" if test["name"] in hidden else "visible")
         if test["name"] in hidden:
             assert "cells differ" not in test["output"] and "hidden case" in test["output"]
@@ -276,10 +276,11 @@ def test_fast_correct_solution_scores_every_point(root: Path) -> None:
     shutil.copy(REPO / "reference" / "fast.py", root / "submission" / "vectorized_maps.py")
     (root / "submission" / "mapping.py").write_text(FAST_MAPPING)
     document, printed = run_autograder(root)
-    assert document["score"] == 88, printed
-    assert len(document["tests"]) == 16
+    full_marks = config.POINTS_PER_CASE * len(case_names("public") + case_names("hidden"))
+    assert document["score"] == full_marks, printed
+    assert [test["name"] for test in document["tests"]] == expected_test_names()
     assert all(test["status"] == "passed" and test["score"] == test["max_score"] for test in document["tests"])
-    assert "Total 88/88 points: grade C." in document["output"]
+    assert f"Total {full_marks}/{full_marks} points: grade C." in document["output"]
 
 
 def test_syntax_error_is_one_visible_failure_with_its_line(root: Path) -> None:

@@ -16,8 +16,9 @@ import pytest
 from grader_cases import reference_variant, small_records, write_case, write_suite
 
 from conftest import REFERENCE, REPO, STUB
+from grader import config
 from grader.suite import load_cases
-from kattis.build import BuildError, build_package, main
+from kattis.build import BuildError, build_package, grade_rules_text, main
 from kattis.case_files import FAST_SOLUTION
 from kattis.case_input import CaseInputError, format_case_input, params_line, parse_case_input
 from kattis.judging import expected_from_answer
@@ -29,8 +30,9 @@ from mapping_assignment.course_log import write_log
 from mapping_assignment.run_facts import encode_phase
 
 # Every submission but the readable model answer, which alone would take over a minute of CPU
-# on the eight cases; test_fast_and_readable_references_write_the_same_report covers it.
+# on the course's cases; test_fast_and_readable_references_write_the_same_report covers it.
 QUICK_SUBMISSIONS = "accepted/fast_reference|partially_accepted|wrong_answer"
+FULL, E_ONLY = config.POINTS_PER_CASE, config.E_POINTS  # one case's every point, and its E points alone
 CHECKED_PARTS = ["config", "data", "validators", "graders", "submissions"]
 
 
@@ -98,8 +100,8 @@ def test_answer_holds_the_cases_expected_outputs(small_case: Path) -> None:
 @pytest.mark.parametrize(
     ("name", "replacements", "points", "message"),
     [
-        ("reference", {}, 11, "points 11 (E 10, C 1)"),
-        ("e_level", {'e_level_only = self.__optional == "E"': "e_level_only = True"}, 10, "map (C)"),
+        ("reference", {}, FULL, f"points {FULL} (E {E_ONLY}, C {config.C_POINTS})"),
+        ("e_level", {'e_level_only = self.__optional == "E"': "e_level_only = True"}, E_ONLY, "map (C)"),
         (
             "whole_map",
             {
@@ -108,10 +110,15 @@ def test_answer_holds_the_cases_expected_outputs(small_case: Path) -> None:
                 "min_y = min(y for _, y in written)": "min_y = 0",
                 "max_y = max(y for _, y in written)": "max_y = grid_map.get_height() - 1",
             },
-            10,
+            E_ONLY,
             "the rectangle reaches beyond the cells the reference wrote in this scan",
         ),
-        ("unsigned_data", {"update.data = [grid_map[x, y]": "update.data = [int(grid_map[x, y]) % 256"}, 11, "C 1"),
+        (
+            "unsigned_data",
+            {"update.data = [grid_map[x, y]": "update.data = [int(grid_map[x, y]) % 256"},
+            FULL,
+            f"C {config.C_POINTS}",
+        ),
         (
             "column_major_data",
             {
@@ -119,11 +126,11 @@ def test_answer_holds_the_cases_expected_outputs(small_case: Path) -> None:
                     "for x in range(min_x, max_x + 1) for y in range(min_y, max_y + 1)]"
                 )
             },
-            10,
+            E_ONLY,
             "data differs from the map after this scan",
         ),
-        ("no_inflation", {"return grid_map\n": "return None\n"}, 10, "inflate_map returned None"),
-        ("no_update", {"return grid_map, update": "return grid_map, None"}, 10, "returned None as the update"),
+        ("no_inflation", {"return grid_map\n": "return None\n"}, E_ONLY, "inflate_map returned None"),
+        ("no_update", {"return grid_map, update": "return grid_map, None"}, E_ONLY, "returned None as the update"),
         (  # a map of another size after every scan: no point at all
             "smaller_map",
             {
@@ -213,7 +220,8 @@ def test_package_layout(package: Path) -> None:
     assert longest < 400  # the samples' answers are printed in the statement
     problem = (package / "problem.yaml").read_text()
     assert "type: scoring" in problem and "validation: custom score" in problem
-    assert f"range: 0 {11 * (len(public) + len(hidden))}" in (package / "data/testdata.yaml").read_text()
+    full_marks = config.POINTS_PER_CASE * (len(public) + len(hidden))
+    assert f"range: 0 {full_marks}" in (package / "data/testdata.yaml").read_text()
     include = {str(p.relative_to(package / "include/python3")) for p in (package / "include/python3").rglob("*.py")}
     assert "main.py" in include and "mapping_assignment/runner.py" in include
     assert not any("reference" in path or "expected" in path for path in include)  # no solution beside students' code
@@ -264,7 +272,10 @@ def test_verifyproblem_passes_with_no_error(package: Path) -> None:
     out = verifyproblem(package, "-s", QUICK_SUBMISSIONS, "-p", *CHECKED_PARTS)
     assert re.search(r"mapping tested: 0 errors, \d+ warnings?", out), out
     rows = dict(re.findall(r"^ {3}(\w+) .* (\d+|-) +[\d.]+s *$", out, flags=re.M))
-    assert rows == {"fast_reference": "88", "e_level": "80", "whole_map_update": "80", "stub": "0"}, out
+    cases = len(list((package / "data/secret").glob("*.in")))
+    every_point, every_e_point = str(config.POINTS_PER_CASE * cases), str(config.E_POINTS * cases)
+    wanted = {"fast_reference": every_point, "e_level": every_e_point, "whole_map_update": every_e_point, "stub": "0"}
+    assert rows == wanted, out
 
 
 def test_verifyproblem_compiles_the_statement(package: Path) -> None:
@@ -278,10 +289,29 @@ def test_failed_build_keeps_the_old_package(tmp_path: Path, capsys) -> None:
     suite = write_suite(tmp_path / "testcases", public=1, hidden=1)
     out = tmp_path / "dist" / "mapping"
     assert main(["--out", str(out), "--testcases", str(suite)]) == 0
-    assert "1 sample and 2 secret cases (max 22 points)" in capsys.readouterr().out
+    assert f"1 sample and 2 secret cases (max {2 * config.POINTS_PER_CASE} points)" in capsys.readouterr().out
     before = (out / "data/secret/hidden_1.ans").read_bytes()
     write_log(suite / "hidden/hidden_1/case.txt", small_records(4, shift=-0.3))  # expected/ no longer matches
     with pytest.raises(BuildError, match="case hidden_1"):
         build_package(out, suite)
     assert (out / "data/secret/hidden_1.ans").read_bytes() == before
     assert sorted(p.name for p in out.parent.iterdir()) == ["languages.yaml", "mapping"]
+
+
+def test_package_points_and_grades_follow_a_case_set_of_another_size(tmp_path: Path) -> None:
+    # 2 public and 3 hidden cases: every total comes from the case set and grader/config.py, none is written down.
+    suite = write_suite(tmp_path / "testcases", public=2, hidden=3)
+    summary = build_package(tmp_path / "dist" / "mapping", suite)
+    cases = 5
+    assert (len(summary.samples), len(summary.secret), summary.max_score) == (2, cases, config.POINTS_PER_CASE * cases)
+    package = summary.path
+    assert f"range: 0 {config.POINTS_PER_CASE * cases}\n" in (package / "data/testdata.yaml").read_text()
+    secret = (package / "data/secret/testdata.yaml").read_text()
+    assert secret.startswith(f"# secret: {cases} cases, 0 to {config.POINTS_PER_CASE * cases} points.")
+    assert f"range: 0 {config.POINTS_PER_CASE * 2}\n" in (package / "data/sample/testdata.yaml").read_text()
+    statement = (package / "problem_statement/problem.en.tex").read_text()
+    assert f"There are {cases} scored test cases, each worth {config.POINTS_PER_CASE} points" in statement
+    assert grade_rules_text(cases) in statement and "{{" not in statement
+    # The course's rules: C needs every point, E every E point.
+    assert f"At least {config.POINTS_PER_CASE * cases} points give grade C" in statement
+    assert f"at least {config.E_POINTS * cases} grade E" in statement

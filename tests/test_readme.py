@@ -11,11 +11,15 @@ import numpy as np
 import pytest
 
 from conftest import REPO
+from grader.config import POINTS_PER_CASE
 from mapping_assignment.cells import FREE, OCCUPIED
 from mapping_assignment.nav2_map import save_map
 from scripts.simulate.map_server import load_map_server_map
 
 README = REPO / "README.md"
+PUBLIC_CASES = sum(1 for path in (REPO / "testcases" / "public").iterdir() if (path / "case.txt").is_file())
+HIDDEN_CASES = sum(1 for path in (REPO / "testcases" / "hidden").iterdir() if (path / "case.txt").is_file())
+PUBLIC_MAX = POINTS_PER_CASE * PUBLIC_CASES
 PY = sys.executable
 
 # Commands run by another test: (that test, the code it calls, which is what the Makefile target runs too).
@@ -117,14 +121,15 @@ def test_readme_sandbox_check_passes_here():
 def test_readme_make_test_grades_the_stub_on_the_public_cases():
     finished = run("make test")
     assert finished.returncode == 0, finished.stderr
-    assert "0/44" in finished.stdout and "square_room" in finished.stdout
+    assert f"0/{PUBLIC_MAX}" in finished.stdout and "square_room" in finished.stdout
 
 
 def test_readme_grade_with_feedback_on_the_stub(tmp_path):
     command = RUN_HERE[3].replace("--feedback feedback", f"--feedback {tmp_path / 'feedback'}")
     finished = run(command)
     assert finished.returncode == 0, finished.stderr
-    assert "public cases: 0/44; the course grades 8 cases, 4 of them hidden" in finished.stdout
+    course = f"the course grades {PUBLIC_CASES + HIDDEN_CASES} cases, {HIDDEN_CASES} of them hidden"
+    assert f"public cases: 0/{PUBLIC_MAX}; {course}" in finished.stdout
     assert "grade F" not in finished.stdout  # the public cases alone are no grade
     folder = tmp_path / "feedback" / "mapping_assignment" / "square_room"
     assert (folder / "map_difference.png").is_file() and (folder / "map_difference_zoom.png").is_file()

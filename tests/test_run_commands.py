@@ -11,6 +11,7 @@ from grader_cases import TEST_LIMITS, reference_variant, small_records, write_ca
 
 from conftest import REFERENCE, REPO
 from grader.cli import main as grader_main
+from grader.config import POINTS_PER_CASE
 from mapping_assignment.case import CaseError, find_case
 from mapping_assignment.render import read_map_png
 from mapping_assignment.run_command import PARTIAL_MAP
@@ -75,7 +76,8 @@ def test_grading_one_case_by_its_name_prints_no_grade(testcases: Path, capsys: p
     assert grader_main(["grade", str(REFERENCE), "--cases", "turning", *limits]) == 0
     out = capsys.readouterr().out
     assert "turning " in out and "turning_more" not in out
-    assert "cases given: 11/11; no grade from a part of the cases" in out and "grade C" not in out
+    every_point = f"{POINTS_PER_CASE}/{POINTS_PER_CASE}"
+    assert f"cases given: {every_point}; no grade from a part of the cases" in out and "grade C" not in out
 
 
 def test_make_test_with_a_case_grades_that_case_alone() -> None:

@@ -22,6 +22,7 @@ import pytest
 from grader_cases import write_suite
 
 from conftest import REFERENCE, REPO
+from grader.config import POINTS_PER_CASE
 from grader.jail import SandboxMode, choose_mode
 from grader.sandbox import PACKAGE_ROOT
 from grader.sandbox_probes import PROBE_STUB, SABOTEUR_PROBE
@@ -113,7 +114,7 @@ def test_without_any_sandbox_an_ordinary_user_grades_public_cases_only(shared: P
     finished = as_user(uid, [*argv, "--cpu-limit", "3"], {"GRADER_SANDBOX": "unsandboxed"})
     assert finished.returncode == 0, finished.stdout + finished.stderr
     public, hidden = json.loads(record.read_text())["cases"]
-    assert (public["verdict"], public["points"]) == ("AC", 11)
+    assert (public["verdict"], public["points"]) == ("AC", POINTS_PER_CASE)
     assert hidden["verdict"] == "JE" and hidden["message"].startswith("refused:")
     assert "unsandboxed" in finished.stdout and "hidden cases were refused" in finished.stderr
     forced = as_user(uid, [*argv, "--cpu-limit", "3", "--unsandboxed"], {"GRADER_SANDBOX": "unsandboxed"})

@@ -27,7 +27,7 @@ import PIL
 import pytest
 
 from conftest import REFERENCE, REPO, STUB
-from grader.config import POINTS_PER_CASE
+from grader.config import C_POINTS, E_POINTS, NOISE_POINTS_PER_CASE, POINTS_PER_CASE
 from mapping_assignment.cells import CELL_COLOURS as COLOURS
 from mapping_assignment.cells import FALSE_OCCUPIED_COLOUR, MISSED_WALL_COLOUR, TRAIL_COLOUR
 
@@ -92,7 +92,7 @@ GRADER = [
             "cli config scoring child child_limits sandbox jail cgroup uid_sandbox sandbox_check "
             "sandbox_probes limits protocol monitor feedback report results suite submissions grading batch verdict "
             "expected gradescope_results child_pool noise_feedback noise_grading noise_score noise_truth run_judging "
-            "captured_output difference_pictures run_failure scan_watch table"
+            "captured_output difference_pictures run_failure scan_watch table course_cases"
         ).split()
     ),
 ]
@@ -173,7 +173,7 @@ def test_kit_holds_exactly_the_allow_list(given_zip: Path, stub_zip: Path) -> No
     expected |= {f"grader/{name}" for name in GRADER}
     expected |= {f"testcases/public/{case}/{name}" for case in PUBLIC for name in CASE_FILES}
     expected |= {f"testcases/noise_public/{case}/{name}" for case in NOISE_PUBLIC for name in NOISE_CASE_FILES}
-    expected |= {"README.md", "Makefile", "requirements.txt", ".gitignore"}
+    expected |= {"README.md", "Makefile", "requirements.txt", ".gitignore", "testcases/course_cases.json"}
     names = list(entries(given_zip))
     assert names == sorted(names)
     assert set(names) == {f"{KIT}/{name}" for name in expected}
@@ -255,7 +255,8 @@ def test_make_test_scores_the_stub_zero_and_the_reference_full_marks(
     reference = make(kit, "test", venv=kit_venv)
     assert reference.returncode == 0, reference.stderr
     assert PUBLIC_TOTAL.format(f"{FULL_MARKS}/{FULL_MARKS}") in reference.stdout, reference.stdout
-    assert all(re.search(rf"{case}\s+AC\s+10\s+1\s+11/11", reference.stdout) for case in PUBLIC)
+    every_point = rf"\s+AC\s+{E_POINTS}\s+{C_POINTS}\s+{POINTS_PER_CASE}/{POINTS_PER_CASE}"
+    assert all(re.search(rf"{case}{every_point}", reference.stdout) for case in PUBLIC)
 
 
 def test_make_test_noise_shows_the_level_for_the_kits_counting_mapping(
@@ -266,8 +267,9 @@ def test_make_test_noise_shows_the_level_for_the_kits_counting_mapping(
     kit = unzip(given_zip, tmp_path)
     stub = make(kit, "test-noise", "FEEDBACK=feedback", venv=kit_venv)
     assert stub.returncode == 0, stub.stderr
-    assert re.search(rf"noise total\s+0/{10 * len(NOISE_PUBLIC)}", stub.stdout), stub.stdout
-    assert all(re.search(rf"{case}\s+WA\s+0\.0+\s+0/10", stub.stdout) for case in NOISE_PUBLIC), stub.stdout
+    assert re.search(rf"noise total\s+0/{NOISE_POINTS_PER_CASE * len(NOISE_PUBLIC)}", stub.stdout), stub.stdout
+    nothing = rf"\s+WA\s+0\.0+\s+0/{NOISE_POINTS_PER_CASE}"
+    assert all(re.search(rf"{case}{nothing}", stub.stdout) for case in NOISE_PUBLIC), stub.stdout
     assert "count the hits and misses of every cell" in stub.stdout
     assert not re.search(r"grade [CEF]\b", stub.stdout)  # the course's E/C cases are not graded here
     assert (kit / "feedback" / "mapping_assignment" / NOISE_PUBLIC[0] / "noise_map_against_truth.png").is_file()
@@ -352,7 +354,8 @@ def test_readme_and_makefile_follow_the_variant(given_zip: Path, stub_zip: Path)
         readme = files[f"{KIT}/README.md"].decode("utf-8")
         makefile = files[f"{KIT}/Makefile"].decode("utf-8")
         assert "{{" not in readme + makefile and "@@" not in readme + makefile
-        assert "**E, 10 points**" in readme and "graded on 8 cases" in readme and "4 hidden cases" in readme
+        assert f"**E, {E_POINTS} points**" in readme and f"graded on {COURSE_CASES} cases" in readme
+        assert f"{HIDDEN_CASES} hidden cases" in readme
         assert all(f"| `{case}` |" in readme for case in PUBLIC)
         for colour in COLOURS.values():
             assert f"({colour[0]}, {colour[1]}, {colour[2]})" in readme
