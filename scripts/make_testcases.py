@@ -1,4 +1,4 @@
-"""Generate the eight graded cases of ``testcases/`` from the simulator and the reference, and the noisy ones.
+"""Generate the graded cases of ``testcases/`` from the simulator and the reference, and the noisy ones.
 
     python -m scripts.make_testcases [--out testcases] [--check]
 
@@ -82,10 +82,11 @@ CASES: tuple[CaseSpec, ...] = (
     CaseSpec(
         "corridor_past_the_map_edge",
         "public",
-        "A corridor longer than the map: the robot drives to the edge and beams leave the map (bounds checks).",
+        "The map is a window on a corridor: the robot drives in past the left edge and out past the right, "
+        "and beams end on and cross all four edges (bounds checks).",
         "corridor",
         seed=2,
-        params=COURSE_PARAMS._replace(origin_x=-2.5, width=260),
+        params=COURSE_PARAMS._replace(origin_x=-2.5, origin_y=-1.0, width=200, height=120),
     ),
     CaseSpec(
         "odd_ranges_half_turn",
