@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import NamedTuple
 
+from .audit_time import AuditTime
 from .bag_overhead import BAG_TARGET, BagOverhead
 from .class_fixture import VARIANTS
 from .class_throughput import ClassComparison, ClassThroughput
@@ -36,6 +37,7 @@ class BenchResults(NamedTuple):
     overhead: GraderOverhead | None  # None: the official stages are absent
     class_throughput: ClassComparison
     startup: SandboxStartup
+    audit: AuditTime
 
 
 def shown_path(path: Path) -> str:
@@ -177,7 +179,24 @@ def table_rows(results: BenchResults) -> list[Row]:
         ]
     rows += class_rows(results.class_throughput, quick)
     rows += startup_rows(results.startup, quick)
+    rows.append(audit_row(results.audit, quick))
     return rows
+
+
+AUDIT_TARGET_S = 300.0
+
+
+def audit_row(audit: AuditTime, quick: bool) -> Row:
+    """The audit's wall time: every mistake of the catalogue graded on every case, in one process."""
+    verdict = "passed" if audit.passed else "failed"
+    return (
+        f"`python -m grader audit`: {audit.mistakes} mistakes (and the control) x {audit.cases} cases, "
+        f"`--jobs 2`, {audit.sandbox}; the set {verdict}",
+        _seconds(audit.wall_s),
+        "1",
+        f"≤ {AUDIT_TARGET_S:g} s",
+        _met(audit.wall_s <= AUDIT_TARGET_S, quick),
+    )
 
 
 _NO_JAIL = "not measured, bubblewrap cannot run here (see below)"
@@ -338,7 +357,7 @@ def _class_notes(comparison: ClassComparison) -> list[str]:
     students = f"{part} student" + ("" if part == 1 else "s")
     lines = [
         f"- **A class**: {klass.students} submissions written by `bench/class_fixture.py` from",
-        "  `bench/vectorized_submission.py`, a course-API solution vectorized with numpy that keeps its own array",
+        "  `reference/vectorized_mapping.py`, a course-API solution vectorized with numpy that keeps its own array",
         "  copy of the map and writes only the changed cells through `grid_map[x, y]`; its maps are the reference's",
         "  bit for bit. Each file starts with its own student line, so all are distinct (no rerun cache is used",
         "  either: no `--out`).",
@@ -489,6 +508,9 @@ def results_markdown(results: BenchResults) -> str:
         *_overhead_notes(results.overhead),
         *_class_notes(results.class_throughput),
         *_startup_notes(results.startup),
+        "- **The audit**: `python -m grader audit --cases testcases --jobs 2` in a fresh interpreter, from before it",
+        "  starts to its exit: every mistake of `reference/catalogue.py` and the unchanged base solution graded on",
+        "  every public and hidden case through the sandbox, then `audit.md` and `audit.json` written. One run.",
         "",
         "Regenerate with `make bench` (or `.venv/bin/python -m bench.run`); `--quick` runs the same code on tiny",
         "inputs in seconds.",

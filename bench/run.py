@@ -19,6 +19,7 @@ from typing import NamedTuple
 
 from mapping_assignment.atomic_write import write_text_atomically
 
+from .audit_time import AuditTimeError, measure_audit_time
 from .bag_overhead import BagOverheadError, measure_bag_overhead
 from .class_throughput import measure_class_comparison
 from .grader_overhead import measure_grader_overhead
@@ -119,6 +120,9 @@ def run_bench(quick: bool, scratch: Path) -> BenchResults:
         scratch,
         jail_problem,
     )
+    audited = "three mistakes on one case" if quick else "the whole catalogue on every graded case"
+    _say(f"the audit of the cases: {audited}, once")
+    audit = measure_audit_time(inputs.testcases, scratch, quick)
     return BenchResults(
         describe_machine(),
         tree,
@@ -133,6 +137,7 @@ def run_bench(quick: bool, scratch: Path) -> BenchResults:
         overhead,
         klass,
         startup,
+        audit,
     )
 
 
@@ -156,7 +161,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with tempfile.TemporaryDirectory(prefix="bench-") as scratch:
             results = run_bench(args.quick, Path(scratch))
-    except (InputsError, GraderProcessError, StartupError, BagOverheadError) as error:
+    except (InputsError, GraderProcessError, StartupError, BagOverheadError, AuditTimeError) as error:
         print(f"bench: {error}", file=sys.stderr)
         return 1
     print(markdown_table(table_rows(results)))

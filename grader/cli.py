@@ -2,6 +2,9 @@
 
 ``python -m grader sandbox-check``: try the sandbox with hostile probes here.
 
+``python -m grader audit``: grade the catalogue of known mistakes on the
+cases and say which mistakes they catch (``grader.audit``; staff only).
+
 Exit code 0 when grading ran, whatever the scores; 2 for bad arguments or
 a case that cannot be read; 1 when the grader itself broke. With
 ``--gradescope`` a results file is written in every case, a visible
@@ -19,6 +22,7 @@ from pathlib import Path
 from mapping_assignment.atomic_write import write_text_atomically
 
 from . import config
+from .audit.command import add_audit_arguments, run_audit_command
 from .batch import grade_class, secret_paths_for
 from .cgroup import available_cores
 from .course_cases import CourseCasesError, hidden_case_count
@@ -122,6 +126,18 @@ def build_parser() -> argparse.ArgumentParser:
     grade.add_argument(
         "--unsandboxed", action="store_true", help="grade hidden cases even where no sandbox can run (not safe)"
     )
+    audit = commands.add_parser(
+        "audit",
+        help="grade the catalogue of known mistakes on the cases: which mistakes do they catch?",
+        description="Grade every mistake of the catalogue on every case, as grading does, and write audit.md and "
+        "audit.json; exit 1 when a mistake gets through or the public cases catch too little of the catalogue.",
+    )
+    add_audit_arguments(audit)
+    audit.add_argument("--testcases", type=Path, help="the testcases/ directory (default: ./testcases)")
+    audit.add_argument(
+        "--jobs", type=_jobs, default=available_cores(), help="parallel runs (default: the cores this process may use)"
+    )
+    audit.add_argument("--sandbox", choices=MODE_NAMES, default=None, help="how runs are isolated (default: as grade)")
     check = commands.add_parser(
         "sandbox-check",
         help="try hostile probes in this environment's sandbox and print what holds",
@@ -272,6 +288,8 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as stop:
         return int(stop.code or 0) if not isinstance(stop.code, str) else 2
     try:
+        if args.command == "audit":
+            return run_audit_command(args, _testcases(args.testcases), args.sandbox)
         if args.command == "sandbox-check":
             return run_sandbox_check(choose_sandbox(args.sandbox).mode)
         return _grade(args)

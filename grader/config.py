@@ -50,6 +50,7 @@ import json
 
 __all__ = [
     "AS_LIMIT_BYTES",
+    "AUDIT_MIN_PUBLIC_SHARE",
     "CPU_FACTOR",
     "CPU_FLOOR_S",
     "CPU_LIMIT_MARGIN_S",
@@ -107,6 +108,13 @@ POINTS_PER_CASE = E_POINTS + C_POINTS
 # E every E point.
 GRADE_THRESHOLDS: tuple[tuple[str, int], ...] = (("C", POINTS_PER_CASE), ("E", E_POINTS))
 FAIL_GRADE = "F"
+
+# --- the audit of a case set (python -m grader audit) -----------------------
+
+# The share of the catalogue of known mistakes the public cases must catch, so
+# that students learn of most mistakes from public feedback; the graded set as
+# a whole must catch every one.
+AUDIT_MIN_PUBLIC_SHARE = 0.9
 
 # --- the noise level (an extension, outside the totals and grades above) ---
 

@@ -156,11 +156,11 @@ MISTAKES: tuple[Mistake, ...] = (
     ),
     Mistake(
         "cells_transposed",
-        "cells written at [x, y] of the [y, x] array: the map transposed",
+        "cells written as grid_map[y, x]: the map transposed, and a cell past a non-square map's side refused",
         Step.CELLS,
         "E",
-        _WRITES,
-        "        cells[free_x, free_y] = self.free_space\n        cells[end_x, end_y] = self.occupied_space\n",
+        "            grid_map[x, y] = value\n",
+        "            grid_map[y, x] = value\n",
     ),
     # --- which beams count -----------------------------------------------------------------------------------
     Mistake(
@@ -189,7 +189,7 @@ MISTAKES: tuple[Mistake, ...] = (
     ),
     Mistake(
         "range_max_not_checked",
-        "only range_min checked: readings at or past range_max used, and int() of an inf end fails",
+        "only range_min checked: readings at or past range_max used, and int() of an end at inf (or nan) fails",
         Step.BEAMS,
         "E",
         _USED,
@@ -197,7 +197,7 @@ MISTAKES: tuple[Mistake, ...] = (
     ),
     Mistake(
         "inf_as_range_max",
-        "a reading of inf taken as range_max: a wall drawn where the beam saw nothing",
+        "a reading of inf taken as range_max and used (r <= range_max): a wall where the beam saw nothing",
         Step.BEAMS,
         "E",
         _USED,
@@ -249,7 +249,7 @@ MISTAKES: tuple[Mistake, ...] = (
     # --- the bounds check ------------------------------------------------------------------------------------
     Mistake(
         "right_edge_inclusive",
-        "the bounds check written x <= width: a cell in column width is written, and the map refuses it",
+        "the bounds check written x <= width: a cell in column width is written, and the map refuses it (IndexError)",
         Step.BOUNDS,
         "E",
         _BOUNDS,
@@ -257,7 +257,7 @@ MISTAKES: tuple[Mistake, ...] = (
     ),
     Mistake(
         "top_edge_inclusive",
-        "the bounds check written y <= height: a cell in row height is written, and the map refuses it",
+        "the bounds check written y <= height: a cell in row height is written, and the map refuses it (IndexError)",
         Step.BOUNDS,
         "E",
         _BOUNDS,
@@ -429,7 +429,7 @@ MISTAKES: tuple[Mistake, ...] = (
     ),
     Mistake(
         "inflation_from_c_space",
-        "inflation done in place, so the C-space cells it marks spread again (a second pass, twice the radius)",
+        "inflation done in place, so the C-space cells it marks spread again: a second pass of the disc",
         Step.INFLATION,
         "C",
         _DILATION,

@@ -95,6 +95,8 @@ GRADER = [
             "captured_output difference_pictures run_failure scan_watch table course_cases"
         ).split()
     ),
+    # The audit's command comes along with the grader's; without reference/ it says the audit is the staff's.
+    *(f"audit/{name}.py" for name in "__init__ catalogue command errors findings matrix report".split()),
 ]
 CASE_FILES = ["case.txt", "case.json", "description.txt", *(f"expected/{name}" for name in ("e_map.png", "c_map.png"))]
 CASE_FILES += ["expected/c_inflated_map.png", "expected/touched_bounds.json", "expected/scan_changes.json"]
