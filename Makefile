@@ -25,7 +25,7 @@ RAYTRACE ?= given
 # level); course: the course's own wording and only the rules that cell-exact grading needs.
 HINTS ?= course
 
-.PHONY: setup run test grade check lint testcases student-kit gradescope kattis kattis-check bench clean
+.PHONY: setup run test grade audit check lint testcases student-kit gradescope kattis kattis-check bench clean
 
 setup: $(INSTALLED)
 
@@ -48,6 +48,12 @@ test: $(INSTALLED)
 grade: $(INSTALLED)
 	@if [ -z "$(SUB)" ]; then echo "make grade: give SUB=path/to/submission(s)"; exit 2; fi
 	$(PY) -m grader grade $(SUB) --suite all --scan-limit 0 $(GRADE_FLAGS)
+
+# Staff: grade the catalogue of known mistakes on the cases (AUDIT_FLAGS="--cases DIR ..." for another set);
+# audit/audit.md holds the matrix. Exit 1 when a mistake gets through.
+AUDIT_FLAGS ?=
+audit: $(INSTALLED)
+	$(PY) -m grader audit $(AUDIT_FLAGS)
 
 # Regenerate testcases/ from the simulator and the reference (byte-identical on rerun).
 testcases: $(INSTALLED)

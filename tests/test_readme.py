@@ -32,6 +32,7 @@ COVERED_ELSEWHERE = {
     "make kattis": ("tests/test_kattis.py", "from kattis.build import", "-m kattis.build"),
     "make kattis-check": ("tests/test_kattis.py", '"problemtools.verifyproblem"', "-m problemtools.verifyproblem"),
     "make bench": ("tests/test_bench.py", "from bench.run import main", "-m bench.run"),
+    "make audit": ("tests/test_audit.py", 'main(["audit"', "-m grader audit"),
     "sudo apt": (".ci/run", "apt-get install", ""),
 }
 

@@ -14,7 +14,7 @@ level (``reference.catalogue``) says what it must cost:
 ...     return Row(name, "", "", costs, outcomes)
 >>> found = find_findings(cases, [row("a", "E", "E", "E"), row("b", "C", "", "E"), row("c", "C", "", "")])
 >>> found.uncaught, found.hidden_only, found.wrong_level, found.redundant_cases
-(('c',), ('b',), (('b', 'costs the E points on tour; a C-level mistake must cost the C point alone'),), ())
+(('c',), ('b',), (('b', 'costs the E points on tour; a C-level mistake must cost the C point alone'),), ('room',))
 >>> found.failed, f"{found.public_share:.2f}"
 (True, '0.33')
 """
