@@ -59,6 +59,27 @@ audit: $(INSTALLED)
 testcases: $(INSTALLED)
 	$(PY) -m scripts.make_testcases --out testcases
 
+# Staff: next term's hidden cases from procedural worlds, added until the audit catches the whole catalogue
+# (make new-term SEED=2027; the same seed gives the same set). Writes $(OUT)/hidden, new_term.json and
+# audit.md; install by replacing testcases/hidden with $(OUT)/hidden. NEW_TERM_FLAGS="--min-cases 6 ..." adds options.
+SEED ?=
+OUT ?= dist/new_term
+NEW_TERM_FLAGS ?=
+.PHONY: new-term case
+new-term: $(INSTALLED)
+	@if [ -z "$(SEED)" ]; then echo "make new-term: give SEED=number (the same seed makes the same set)"; exit 2; fi
+	$(PY) -m scripts.new_term --seed $(SEED) --out $(OUT) $(NEW_TERM_FLAGS)
+
+# Staff: one case from a world file: make case CASE_WORLD=lab.json CASE_NAME=lab_tour [CASE_SUITE=hidden]
+# CASE_FLAGS="--resolution 0.05 --size 200x160 --origin=-4,-3 --radius 4 --laser rear --seed 7".
+CASE_WORLD ?=
+CASE_NAME ?=
+CASE_SUITE ?= hidden
+CASE_FLAGS ?=
+case: $(INSTALLED)
+	@if [ -z "$(CASE_WORLD)" ] || [ -z "$(CASE_NAME)" ]; then echo "make case: give CASE_WORLD=world.json and CASE_NAME=name"; exit 2; fi
+	$(PY) -m scripts.make_case $(CASE_WORLD) --suite $(CASE_SUITE) --name $(CASE_NAME) $(CASE_FLAGS)
+
 # The zip students get: dist/mapping_assignment_kit.zip (RAYTRACE=stub:
 # dist/mapping_assignment_kit_raytrace_stub.zip; HINTS=full: _full_hints before .zip). No reference, no hidden
 # case, and with RAYTRACE=stub no function that works as a raytrace.

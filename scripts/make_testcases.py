@@ -11,6 +11,9 @@ of the reference changed, which the student's replay and first-difference
 messages read; hidden cases ship nothing of the kind). Everything is a function of the specifications below and their
 seeds: a rerun writes the same bytes. ``--check`` regenerates into a
 temporary folder and reports every file that differs from ``--out``.
+Where a term made by ``scripts.new_term`` is installed (``hidden/term.json``),
+its hidden set is regenerated from that record instead of the course's
+hidden cases below.
 The noise level's cases (``scripts.make_noise_testcases``, in
 ``<out>/noise_public`` and ``<out>/noise_hidden``) are made and checked
 with them.
@@ -43,10 +46,20 @@ from scripts.simulate.world import find_world
 from .case_dirs import build_case_directory, params_json
 from .make_noise_testcases import NOISE_CASES, generate_noise_all
 
-__all__ = ["CASES", "CaseSpec", "compare_trees", "generate_all", "generate_case", "main"]
+__all__ = [
+    "CASES",
+    "CaseSpec",
+    "compare_trees",
+    "course_specs",
+    "generate_all",
+    "generate_case",
+    "generate_course",
+    "main",
+]
 
 Suite = Literal["public", "hidden"]
 EXPECTED_DIR = "expected"
+TERM_RECORD_NAME = "term.json"  # scripts.term_record.RECORD_NAME: an installed term's hidden set
 
 
 class CaseSpec(NamedTuple):
@@ -237,24 +250,52 @@ def _same_changes(wanted: Path, actual: Path) -> bool:
     )
 
 
+def course_specs(testcases: Path) -> tuple[CaseSpec, ...]:
+    """The specifications of ``CASES`` that make the graded cases of ``testcases``.
+
+    A term installed by ``scripts.new_term`` (``hidden/term.json``) brings
+    its own hidden cases, so the course's hidden specifications are left out.
+    """
+    if (testcases / "hidden" / TERM_RECORD_NAME).is_file():
+        return tuple(spec for spec in CASES if spec.suite != "hidden")
+    return CASES
+
+
+def generate_course(out: Path, testcases: Path, progress: bool = False) -> None:
+    """Regenerate the graded cases of ``testcases`` under ``out``: ``CASES``, or the installed term's hidden set."""
+    # The procedural cases are made of this module's CaseSpec, so their module is imported once this one is.
+    from scripts.term_record import generate_term, installed_record
+
+    record = installed_record(testcases / "hidden")
+    generate_all(out, course_specs(testcases), progress)
+    if record is not None:
+        generate_term(out / "hidden", record, progress)
+
+
 def main(argv: list[str] | None = None) -> int:
+    from scripts.term_record import TermRecordError
+
     parser = argparse.ArgumentParser(prog="python -m scripts.make_testcases", description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, default=Path("testcases"), help="the cases' folder (default: %(default)s)")
     parser.add_argument("--check", action="store_true", help="regenerate elsewhere and compare with --out")
     args = parser.parse_args(argv)
-    if not args.check:
-        generate_all(args.out, progress=True)
-        generate_noise_all(args.out, progress=True)
-        return 0
-    with tempfile.TemporaryDirectory() as scratch:
-        generate_all(Path(scratch))
-        generate_noise_all(Path(scratch))
-        checked_in = {spec.suite for spec in (*CASES, *NOISE_CASES)}
-        differences = [
-            f"{suite}/{line}"
-            for suite in sorted(checked_in)
-            for line in compare_trees(Path(scratch) / suite, args.out / suite)
-        ]
+    try:
+        if not args.check:
+            generate_course(args.out, args.out, progress=True)
+            generate_noise_all(args.out, progress=True)
+            return 0
+        with tempfile.TemporaryDirectory() as scratch:
+            generate_course(Path(scratch), args.out)
+            generate_noise_all(Path(scratch))
+            checked_in = {spec.suite for spec in (*CASES, *NOISE_CASES)}
+            differences = [
+                f"{suite}/{line}"
+                for suite in sorted(checked_in)
+                for line in compare_trees(Path(scratch) / suite, args.out / suite)
+            ]
+    except TermRecordError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
     for line in differences:
         print(line, file=sys.stderr)
     print(f"{len(differences)} differences between {args.out} and a regeneration")

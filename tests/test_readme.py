@@ -33,6 +33,10 @@ COVERED_ELSEWHERE = {
     "make kattis-check": ("tests/test_kattis.py", '"problemtools.verifyproblem"', "-m problemtools.verifyproblem"),
     "make bench": ("tests/test_bench.py", "from bench.run import main", "-m bench.run"),
     "make audit": ("tests/test_audit.py", 'main(["audit"', "-m grader audit"),
+    "make new-term": ("tests/test_new_term.py", "from scripts.new_term import", "-m scripts.new_term"),
+    "make case": ("tests/test_make_case.py", "from scripts.make_case import", "-m scripts.make_case"),
+    # Installing a new term's set: the command new_term prints, which its test checks.
+    "rm -rf": ("tests/test_new_term.py", "install: rm -rf", ""),
     "sudo apt": (".ci/run", "apt-get install", ""),
 }
 

@@ -11,19 +11,27 @@ from conftest import REPO
 from grader.expected import read_expected
 from mapping_assignment.case import COURSE_PARAMS, load_case
 from mapping_assignment.scan_changes import CHANGES_NAME
-from scripts.make_testcases import CASES, compare_trees, generate_all, generate_case
+from scripts.make_testcases import CASES, compare_trees, course_specs, generate_case, generate_course
+from scripts.term_record import installed_record
 
 TESTCASES = REPO / "testcases"
 SUITES = ("public", "hidden")
+# A term made by scripts.new_term, once installed, brings its own hidden set in place of the course's.
+TERM = installed_record(TESTCASES / "hidden")
+SPECS = course_specs(TESTCASES)
 
 
 @pytest.fixture(scope="module")
 def cases():
-    return [load_case(TESTCASES / spec.suite / spec.name) for spec in CASES]
+    return [load_case(TESTCASES / spec.suite / spec.name) for spec in SPECS]
+
+
+def _suite_cases(suite):
+    return [load_case(path) for path in sorted((TESTCASES / suite).iterdir()) if (path / "case.txt").is_file()]
 
 
 def test_checked_in_cases_equal_a_regeneration(tmp_path):
-    generate_all(tmp_path)
+    generate_course(tmp_path, TESTCASES)
     for suite in SUITES:
         assert compare_trees(tmp_path / suite, TESTCASES / suite) == []
 
@@ -40,7 +48,7 @@ def test_regenerating_a_public_case_gives_the_same_bytes(tmp_path):
 
 
 def test_public_cases_ship_the_reference_changes_and_hidden_cases_do_not(cases):
-    for case, spec in zip(cases, CASES, strict=True):
+    for case, spec in zip(cases, SPECS, strict=True):
         expected = read_expected(case.path / "expected")
         if spec.suite == "hidden":
             assert not (case.path / "expected" / CHANGES_NAME).exists()
@@ -52,16 +60,20 @@ def test_public_cases_ship_the_reference_changes_and_hidden_cases_do_not(cases):
         np.testing.assert_array_equal(changes.changes.map_after(len(case.records) - 1), expected.c_map)
 
 
-def test_four_public_and_four_hidden_cases():
+def test_each_suite_holds_the_cases_its_generator_makes():
+    term = [name for name, _ in TERM.cases] if TERM is not None else []
     for suite in SUITES:
         names = sorted(p.name for p in (TESTCASES / suite).iterdir() if p.is_dir())
-        assert names == sorted(spec.name for spec in CASES if spec.suite == suite)
-        assert len(names) == 4
+        made = [spec.name for spec in SPECS if spec.suite == suite] + (term if suite == "hidden" else [])
+        assert names == sorted(made)
+        assert names
 
 
-def test_testcases_stay_under_20_mb():
-    size = sum(p.stat().st_size for p in TESTCASES.rglob("*") if p.is_file())
-    assert size < 20 * 1024 * 1024
+@pytest.mark.parametrize("suite", SUITES)
+def test_each_suite_stays_under_15_mb(suite):
+    # The kit ships the public suite and the autograders every one: a new term's set must stay this small too.
+    size = sum(p.stat().st_size for p in (TESTCASES / suite).rglob("*") if p.is_file())
+    assert size < 15 * 1024 * 1024
 
 
 def test_every_case_has_a_description_and_expected_outputs(cases):
@@ -93,6 +105,8 @@ def _inside(params, x, y):
 
 
 def test_cases_cover_what_graders_see(cases):
+    if TERM is not None:
+        pytest.skip("a term made by scripts.new_term is installed: python -m grader audit vouches for its hidden set")
     covered = set()
     for case in cases:
         params = case.params
@@ -145,8 +159,8 @@ def test_cases_cover_what_graders_see(cases):
 
 
 @pytest.mark.parametrize("suite", SUITES)
-def test_each_suite_catches_bounds_and_odd_ranges(cases, suite):
-    mine = [case for case, spec in zip(cases, CASES, strict=True) if spec.suite == suite]
+def test_each_suite_catches_bounds_and_odd_ranges(suite):
+    mine = _suite_cases(suite)
     leaving = any(not _inside(c.params, ex, ey).all() for c in mine for _, ex, ey in _beam_ends(c))
     odd = any((r.ranges == r.range_max).any() for c in mine for r in c.records)
     assert leaving and odd

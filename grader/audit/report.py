@@ -82,12 +82,14 @@ def _description_lines(rows: Sequence[Row]) -> list[str]:
     return [f"- `{row.name}` ({row.step}; must cost {row.costs}): {row.description}" for row in rows]
 
 
-def audit_markdown(matrix: Matrix, findings: Findings) -> str:
+def audit_markdown(matrix: Matrix, findings: Findings, timed: bool = True) -> str:
+    """``audit.md``; without ``timed`` nothing in it depends on the machine (a new term's files are reproducible)."""
+    took = f" in {matrix.seconds:g} s" if timed else ""
     lines = [
         "# Audit of the graded cases",
         "",
         f"{findings.mistakes} known mistakes of the catalogue (`reference/catalogue.py`) graded on "
-        f"{len(matrix.cases)} cases through the {matrix.sandbox} sandbox in {matrix.seconds:g} s; the base "
+        f"{len(matrix.cases)} cases through the {matrix.sandbox} sandbox{took}; the base "
         "solution itself scores every point on every case. A cell is the points a mistake lost on a case "
         f"({config.POINTS_PER_CASE}: the E points and with them the C point; {config.C_POINTS}: the C point "
         "alone; · none), and the verdict when the run did not finish.",
@@ -107,8 +109,8 @@ def audit_markdown(matrix: Matrix, findings: Findings) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _outcome_json(case: CaseColumn, outcome: Outcome) -> dict[str, object]:
-    return {
+def _outcome_json(case: CaseColumn, outcome: Outcome, timed: bool) -> dict[str, object]:
+    fields: dict[str, object] = {
         "case": case.name,
         "verdict": outcome.verdict,
         "points": outcome.points,
@@ -118,14 +120,20 @@ def _outcome_json(case: CaseColumn, outcome: Outcome) -> dict[str, object]:
         "cpu_s": outcome.cpu_s,
         "message": outcome.message,
     }
+    if not timed:
+        del fields["cpu_s"]
+    return fields
 
 
-def audit_document(matrix: Matrix, findings: Findings) -> dict[str, object]:
-    """The JSON form of the audit (``SCHEMA``): cases, one row per mistake with its outcome per case, findings."""
+def audit_document(matrix: Matrix, findings: Findings, timed: bool = True) -> dict[str, object]:
+    """The JSON form of the audit (``SCHEMA``): cases, one row per mistake with its outcome per case, findings.
+
+    Without ``timed`` it holds no time (``seconds`` is None, no ``cpu_s``).
+    """
     return {
         "schema": SCHEMA,
         "sandbox": matrix.sandbox,
-        "seconds": matrix.seconds,
+        "seconds": matrix.seconds if timed else None,
         "cases": [{"name": case.name, "suite": case.suite, "hidden": case.hidden} for case in matrix.cases],
         "mistakes": [
             {
@@ -134,7 +142,7 @@ def audit_document(matrix: Matrix, findings: Findings) -> dict[str, object]:
                 "step": row.step,
                 "costs": row.costs,
                 "caught_by": list(row.caught_by(matrix.cases)),
-                "outcomes": [_outcome_json(case, o) for case, o in zip(matrix.cases, row.outcomes, strict=True)],
+                "outcomes": [_outcome_json(case, o, timed) for case, o in zip(matrix.cases, row.outcomes, strict=True)],
             }
             for row in matrix.rows
         ],
@@ -150,10 +158,10 @@ def audit_document(matrix: Matrix, findings: Findings) -> dict[str, object]:
     }
 
 
-def write_audit(folder: Path, matrix: Matrix, findings: Findings) -> tuple[Path, Path]:
-    """Write ``audit.md`` and ``audit.json`` into ``folder`` (created), each atomically."""
+def write_audit(folder: Path, matrix: Matrix, findings: Findings, timed: bool = True) -> tuple[Path, Path]:
+    """Write ``audit.md`` and ``audit.json`` into ``folder`` (created), each atomically; ``timed``: as above."""
     folder.mkdir(parents=True, exist_ok=True)
     markdown, document = folder / AUDIT_MD, folder / AUDIT_JSON
-    write_text_atomically(markdown, audit_markdown(matrix, findings))
-    write_text_atomically(document, json.dumps(audit_document(matrix, findings), indent=2) + "\n")
+    write_text_atomically(markdown, audit_markdown(matrix, findings, timed))
+    write_text_atomically(document, json.dumps(audit_document(matrix, findings, timed), indent=2) + "\n")
     return markdown, document
