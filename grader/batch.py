@@ -1,7 +1,8 @@
 """Grade a class at once: every (submission, case) pair in parallel, resumable.
 
 Runs go to a pool of ``jobs`` threads, each of which waits on one sandboxed
-child, in submission order, so whole submissions finish early; the next
+child, in submission order, so whole submissions finish early, a
+submission's hidden runs only after its visible ones (``grader.run_phases``); the next
 ``jobs`` children are started ahead (``grader.child_pool``), which hides a
 child's start where a core is idle (``make bench``'s grader overhead, with
 ``--jobs 1``). On a terminal a progress line says how many runs are graded and how far each
@@ -24,7 +25,6 @@ import sys
 import threading
 import time
 from collections.abc import Sequence
-from concurrent.futures import Future, ThreadPoolExecutor, as_completed
 from pathlib import Path
 from typing import TextIO
 
@@ -32,9 +32,10 @@ from mapping_assignment.atomic_write import write_text_atomically
 
 from . import config
 from .child_pool import ChildPool
-from .grading import GradeSettings, ScanProgress, grade_case
+from .grading import GradeSettings, ScanProgress, grade_case, judge_error
 from .report import file_name_for, read_record, record
 from .results import AnyCaseResult, SubmissionResult
+from .run_phases import PhasedRuns, RunTask
 from .sandbox import PACKAGE_ROOT
 from .submissions import Submission
 from .suite import GradingCase
@@ -178,8 +179,14 @@ def grade_class(
     jobs: int,
     out: Path | None = None,
     progress: Progress | None = None,
+    hidden_alone: bool = False,
 ) -> list[SubmissionResult]:
-    """Grade every submission on every case; results in the order of ``submissions``."""
+    """Grade every submission on every case; results in the order of ``submissions``.
+
+    A submission's hidden runs start once its visible runs have ended; with
+    ``hidden_alone`` each hidden run runs with nothing else running
+    (``grader.run_phases``).
+    """
     keys = [rerun_key(submission, cases, settings) for submission in submissions]
     results: dict[int, SubmissionResult] = {}
     # A record holds the E/C cases, then the noisy ones, each in the order graded.
@@ -197,39 +204,33 @@ def grade_class(
     graded: dict[int, list[AnyCaseResult | None]] = {index: [None] * len(cases) for index in todo}
     cancel = threading.Event()
     runs = sum(len(cases) for index in todo if submissions[index].files is not None)
-    with (
-        ChildPool(runs, ahead=max(1, jobs), mode=settings.sandbox_mode()) as children,
-        ThreadPoolExecutor(max_workers=max(1, jobs), thread_name_prefix="grade") as pool,
-    ):
-        futures: dict[Future[AnyCaseResult], tuple[int, int]] = {
-            pool.submit(
-                grade_case,
-                submissions[index],
-                cases[number],
-                settings,
-                cancel,
-                _scan_progress(progress, submissions, cases, index, number, settings),
-                children,
-            ): (index, number)
-            for index in todo
-            for number in range(len(cases))
-        }
-        try:
-            for future in as_completed(futures):
-                index, number = futures[future]
-                graded[index][number] = future.result()
-                progress.finished(_run_name(submissions, cases, index, number))
-                progress.update(cases=1)
-                if all(result is not None for result in graded[index]):
-                    done = [result for result in graded[index] if result is not None]
-                    results[index] = _finish(submissions[index], keys[index], done)
-                    _store(out, results[index])
-                    progress.update(submissions=1)
-        except BaseException:
-            cancel.set()
-            for future in futures:
-                future.cancel()
-            raise
-        finally:
-            progress.clear()
+    tasks = [RunTask(index, number, cases[number].hidden) for index in todo for number in range(len(cases))]
+    with ChildPool(runs, ahead=max(1, jobs), mode=settings.sandbox_mode()) as children:
+
+        def work(task: RunTask) -> AnyCaseResult:
+            if cancel.is_set():
+                return judge_error(cases[task.case], settings, InterruptedError("the grader was interrupted"))
+            index, number = task.submission, task.case
+            progress_of_scans = _scan_progress(progress, submissions, cases, index, number, settings)
+            return grade_case(submissions[index], cases[number], settings, cancel, progress_of_scans, children)
+
+        with PhasedRuns(tasks, jobs, work, hidden_alone) as phased:
+            try:
+                for position, result in phased.results():
+                    index, number = tasks[position].submission, tasks[position].case
+                    graded[index][number] = result
+                    progress.finished(_run_name(submissions, cases, index, number))
+                    progress.update(cases=1)
+                    if all(result is not None for result in graded[index]):
+                        done = [result for result in graded[index] if result is not None]
+                        results[index] = _finish(submissions[index], keys[index], done)
+                        _store(out, results[index])
+                        progress.update(submissions=1)
+            except BaseException:
+                # The runs going on are stopped, and none starts: then the threads can be waited for.
+                cancel.set()
+                phased.stop()
+                raise
+            finally:
+                progress.clear()
     return [results[index] for index in range(len(submissions))]

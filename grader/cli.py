@@ -112,6 +112,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     grade.add_argument("--reveal-hidden", action="store_true", help="show the details of hidden cases too (staff)")
     grade.add_argument(
+        "--hidden-alone",
+        action="store_true",
+        help="run each hidden case with nothing else running (closes the timing channel between two submissions)",
+    )
+    grade.add_argument(
         "--sandbox",
         choices=MODE_NAMES,
         default=None,
@@ -249,7 +254,7 @@ def _grade(args: argparse.Namespace) -> int:
         return 2
     replays = args.feedback is not None
     settings = GradeSettings(limits, args.reveal_hidden, secrets, mode, args.unsandboxed, replays)
-    results = grade_class(submissions, cases, settings, args.jobs, args.out)
+    results = grade_class(submissions, cases, settings, args.jobs, args.out, hidden_alone=args.hidden_alone)
     _report(args, results, case_selection(args, cases))
     return 0
 

@@ -11,12 +11,13 @@ score 0 as out of time, and results.json is still written in time.
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Sequence
-from concurrent.futures import Future, ThreadPoolExecutor, wait
 
 from grader.batch import rerun_key
 from grader.grading import GradeSettings, grade_case, unscored_result
 from grader.results import AnyCaseResult, SubmissionResult
+from grader.run_phases import PhasedRuns, RunTask
 from grader.submissions import Submission
 from grader.suite import GradingCase
 from grader.verdict import Verdict
@@ -38,24 +39,27 @@ def grade_within(
 ) -> SubmissionResult:
     """Grade ``submission`` on ``cases`` with ``jobs`` runs at a time, stopping when ``budget_s`` is over."""
     cancel = threading.Event()
-    with ThreadPoolExecutor(max_workers=max(1, jobs), thread_name_prefix="gradescope") as pool:
-        futures: list[Future[AnyCaseResult]] = [
-            pool.submit(grade_case, submission, case, settings, cancel) for case in cases
-        ]
-        in_time, _ = wait(futures, timeout=budget_s)
-        if len(in_time) < len(futures):
+    tasks = [RunTask(0, number, case.hidden) for number, case in enumerate(cases)]
+    ended: dict[int, AnyCaseResult] = {}
+    deadline = time.monotonic() + budget_s
+
+    def work(task: RunTask) -> AnyCaseResult:
+        return grade_case(submission, cases[task.case], settings, cancel)
+
+    # Public cases first, then the hidden ones in their own phase: a hidden run never overlaps a visible one.
+    with PhasedRuns(tasks, jobs, work) as phased:
+        try:
+            for number, result in phased.results(deadline):
+                ended[number] = result
+        finally:
             cancel.set()
-            for future in futures:
-                future.cancel()
-        wait(futures)
+            phased.stop()
     results = []
-    for case, future in zip(cases, futures, strict=True):
-        result = None if future.cancelled() else future.result()
-        # A run stopped by the budget ends as a judge error ("interrupted"):
-        # what the student should read is that it ran out of time.
-        if result is None or (future not in in_time and not result.verdict.ran_to_end):
-            result = out_of_time(case, budget_s)
-        results.append(result)
+    for number, case in enumerate(cases):
+        # A run the budget stopped (it ended as "interrupted", after the deadline) or never started: what the
+        # student should read is that it ran out of time.
+        result = ended.get(number)
+        results.append(result if result is not None else out_of_time(case, budget_s))
     isolation = next((result.isolation for result in results if result.isolation), None) or {}
     key = rerun_key(submission, cases, settings)
     return SubmissionResult.of_cases(submission.name, str(submission.path), key, results, dict(isolation))
