@@ -89,9 +89,13 @@ class PhasedRuns(Generic[Result]):
     def _take(self) -> int | None:
         with self._condition:
             while True:
-                if self._stopped or not self._waiting:
+                # A worker ends only with the whole batch: a child a worker's thread started (ahead, for a
+                # later run) dies with that thread (bubblewrap's --die-with-parent watches the thread).
+                if self._stopped or not (self._waiting or self._running):
                     return None
-                index = next((index for index in self._waiting if self._startable(index)), None)
+                index = (
+                    next((index for index in self._waiting if self._startable(index)), None) if self._waiting else None
+                )
                 if index is not None:
                     self._waiting.remove(index)
                     self._running.add(index)
