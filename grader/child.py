@@ -7,7 +7,8 @@ JSON object on stdin that carries the submission's files and the case's
 log and map (never a path to the case: the jail holds none). Before any
 of the submission's code exists in the process, it writes the files into
 its directory, sets its limits and drops to the run's user
-(``grader.child_limits``); then it sends ``hello`` on the private
+(``grader.child_limits``), joins a session keyring of its own and loads
+the seccomp filter (``grader.seccomp_filter``); then it sends ``hello`` on the private
 channel, imports the submission and runs the case with the kit's runner.
 
 After every scan it sends what the scan changed and the update it returned
@@ -64,6 +65,7 @@ from mapping_assignment.submission import (
 
 from .child_limits import IsolationError, drop_privileges, move_fd_out_of_the_way, set_limits
 from .config import PRELOADED_MODULES
+from .seccomp_filter import install, join_fresh_session_keyring, program
 
 __all__ = ["main"]
 # The settings carry the submission's files and the case's log: a 2000-scan log is about 3 MB.
@@ -169,12 +171,23 @@ def _isolate(settings: dict[str, Any]) -> tuple[Path, dict[str, Any]]:
         if os.path.isdir(settings["workdir"]):
             os.chown(settings["workdir"], uid, gid)  # the host directory the grader made for this run
         drop_privileges(uid, gid)
+    keyring, filtered = _deny_system_calls()
     workdir = _write_files(settings)
     os.chdir(workdir)
     os.environ.update(HOME=str(workdir), TMPDIR=str(workdir))
     limits = (settings["cpu_s"], settings["as_bytes"], settings["fsize_bytes"], settings["nproc"], settings["nofile"])
     limits_set = set_limits(*limits, shared_user=settings["shared_user"])
-    return workdir, {"uid": os.getuid(), "limits": limits_set}
+    return workdir, {"uid": os.getuid(), "limits": limits_set, "keyring": keyring, "seccomp": filtered}
+
+
+def _deny_system_calls() -> tuple[str, str]:
+    """A keyring of the run's own, then the seccomp filter (``grader.seccomp_filter``); what held, for the hello."""
+    keyring = join_fresh_session_keyring()
+    filter_bytes = program(with_keyctl=True)
+    if filter_bytes is None:
+        return keyring, "none: a machine the filter does not know"
+    install(filter_bytes)
+    return keyring, "keyring, ptrace, bpf, perf, userfaultfd, io_uring, mount and user namespaces denied (EPERM)"
 
 
 def _cpu_seconds() -> float:

@@ -15,11 +15,16 @@ is an empty tmpfs holding, read-only, only what the run needs:
 The submission's files and the case's input reach the child through its
 settings on stdin and are written into ``/tmp``, a size-limited tmpfs that
 disappears with the jail. ``/proc`` is that of the jail's own PID
-namespace, ``/dev`` holds the usual character devices only, there is no
-``/sys`` and no home directory, and the environment is cleared.
+namespace, with what the whole machine shares (``/proc/sys``, ``/proc/stat``,
+``/proc/loadavg``, ``/proc/meminfo`` and the like, and the first process's
+mount table) covered by empty files (``_proc_masks``); ``/dev`` holds
+``JAIL_DEVICES`` only (no pty), there is no ``/sys`` and no home
+directory, and the environment is cleared.
 
 Namespaces: user, PID, IPC, network, UTS and cgroup, ``--die-with-parent``,
-``--new-session``, every capability dropped. As root, the user namespace
+``--new-session``, every capability dropped, no nested user namespace
+(``--disable-userns`` where bubblewrap has it) and a seccomp filter
+(``--seccomp``, ``grader.seccomp_filter``). As root, the user namespace
 maps the jail's root to root (so bubblewrap can reach an interpreter under
 ``/root``) and uid 1000 to the run's own unprivileged uid; the child keeps
 only CAP_SETUID and CAP_SETGID until it drops to uid 1000 before the
@@ -45,8 +50,10 @@ from pathlib import Path
 from typing import Literal, NamedTuple
 
 from . import config
+from .seccomp_filter import program
 
 __all__ = [
+    "JAIL_DEVICES",
     "JAIL_ENVIRONMENT",
     "JAIL_GRADER_MODULES",
     "JAIL_KIT",
@@ -63,6 +70,7 @@ __all__ = [
     "processes_in_pid_namespace",
     "requested_mode",
     "runtime_binds",
+    "seccomp_pipe",
 ]
 
 JAIL_KIT = "/kit"  # the kit's runtime modules inside the jail
@@ -70,13 +78,43 @@ JAIL_SITE = "/kit/site"  # the third-party packages the kit imports
 JAIL_WORKDIR = "/tmp/submission"  # the submission's directory inside the jail
 JAIL_UID = 1000  # the submission's uid and gid inside the jail
 # The child's side of the grader: what a run needs to report, nothing that scores.
-JAIL_GRADER_MODULES = ("__init__.py", "child.py", "child_limits.py", "config.py")
+JAIL_GRADER_MODULES = ("__init__.py", "child.py", "child_limits.py", "config.py", "seccomp_filter.py")
 # The whole environment inside the jail: one BLAS thread, so numpy starts no threads of its own.
 JAIL_ENVIRONMENT = {
     "LANG": "C.UTF-8",
     "PATH": "/usr/bin:/bin",
     **{name: "1" for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")},
 }
+# The only devices in the jail's /dev (no pty, no ptmx: opening ptys moves a machine-wide counter).
+JAIL_DEVICES = ("null", "zero", "random", "urandom")
+# /proc entries of the whole machine, not of the jail's namespaces, covered by an empty tmpfs or file:
+# counters another run moves (CPU ticks, memory, interrupts, locks, ptys, keys) and what names host paths.
+_PROC_SHARED_FOLDERS = ("sys", "pressure", "irq", "bus", "tty", "driver", "fs")
+_PROC_SHARED_FILES = (
+    "stat",
+    "loadavg",
+    "meminfo",
+    "vmstat",
+    "uptime",
+    "interrupts",
+    "softirqs",
+    "diskstats",
+    "schedstat",
+    "zoneinfo",
+    "buddyinfo",
+    "pagetypeinfo",
+    "slabinfo",
+    "locks",
+    "swaps",
+    "partitions",
+    "keys",
+    "key-users",
+    "timer_list",
+    "kallsyms",
+    "modules",
+    "vmallocinfo",
+    "cpuinfo",
+)
 BWRAP_INSTALL_HINT = "install bubblewrap (Debian/Ubuntu: apt install bubblewrap)"
 
 ModeName = Literal["auto", "bubblewrap", "dedicated-uid", "unsandboxed"]
@@ -171,19 +209,32 @@ def _parents(path: str) -> list[str]:
 
 
 def jail_argv(
-    kit_root: Path, as_root: bool, info_fd: int, block_fd: int | None, command: list[str], bwrap: str = "bwrap"
+    kit_root: Path,
+    as_root: bool,
+    info_fd: int,
+    block_fd: int | None,
+    command: list[str],
+    bwrap: str = "bwrap",
+    seccomp_fd: int | None = None,
 ) -> list[str]:
     """The ``bwrap`` command line that runs ``command`` in a jail of its own.
 
     As root, ``block_fd`` holds the jail until the grader has written its
     uid map (``--userns-block-fd``); ``info_fd`` gets the jail's pid and
-    namespaces as JSON.
+    namespaces as JSON; ``seccomp_fd`` holds the seccomp filter bubblewrap
+    loads before it starts ``command`` (``grader.seccomp_filter``).
     """
     binds, covered = runtime_binds(kit_root)
     # --as-pid-1: the child is the namespace's first process, so bubblewrap waits for it and its CPU time
     # reaches the grader, and when it dies the kernel kills every process left in the namespace.
     argv = [bwrap, "--unshare-all", "--unshare-user", "--die-with-parent", "--new-session", "--as-pid-1"]
     argv += ["--cap-drop", "ALL"]
+    if block_fd is None and _bwrap_disables_userns(bwrap):
+        # A second wall behind the filter's: no nested user namespace at all. bubblewrap refuses it beside
+        # --userns-block-fd, which the root grader needs to map the run's uid: there the filter alone holds.
+        argv.append("--disable-userns")
+    if seccomp_fd is not None:
+        argv += ["--seccomp", str(seccomp_fd)]
     if as_root:
         # The child drops to JAIL_UID itself; these two capabilities exist only until then.
         argv += ["--cap-add", "CAP_SETUID", "--cap-add", "CAP_SETGID"]
@@ -208,11 +259,71 @@ def jail_argv(
     for link in ("/bin", "/lib", "/lib64", "/sbin"):
         if os.path.islink(link) and link not in made:
             argv += ["--symlink", os.readlink(link), link]
-    argv += ["--proc", "/proc", "--dev", "/dev"]
+    argv += ["--proc", "/proc", *_proc_masks()]
+    argv += ["--perms", "0755", "--dir", "/dev"]
+    for device in JAIL_DEVICES:
+        argv += ["--dev-bind", f"/dev/{device}", f"/dev/{device}"]
     argv += ["--perms", "1777", "--size", str(config.JAIL_TMP_BYTES), "--tmpfs", "/tmp"]
     argv += ["--perms", "1777", "--size", str(config.JAIL_SHM_BYTES), "--tmpfs", "/dev/shm"]
-    argv += ["--remount-ro", "/dev", "--remount-ro", "/"]
+    argv += ["--remount-ro", "/"]
     return [*argv, "--", *command]
+
+
+def _proc_masks() -> list[str]:
+    """bubblewrap options that cover the jail's /proc files shared with the whole machine.
+
+    A machine-wide counter (ptys opened, CPU ticks, free memory, interrupts,
+    file locks) is a channel from one run to another running at the same
+    time; an empty file or folder is read in its place. What does not exist
+    on this kernel is left out (bubblewrap cannot make a file in /proc).
+    """
+    options: list[str] = []
+    for name in _PROC_SHARED_FOLDERS:
+        if os.path.isdir(f"/proc/{name}"):
+            options += [
+                "--perms",
+                "0555",
+                "--size",
+                "4096",
+                "--tmpfs",
+                f"/proc/{name}",
+                "--remount-ro",
+                f"/proc/{name}",
+            ]
+    for name in _PROC_SHARED_FILES:
+        if os.path.isfile(f"/proc/{name}"):
+            options += ["--ro-bind", "/dev/null", f"/proc/{name}"]
+    # The first process's own mount table names the host folders the jail binds: during bubblewrap's setup
+    # /proc/self is the process that becomes the child (--as-pid-1), pid 1.
+    for name in ("mountinfo", "mounts", "mountstats"):
+        options += ["--ro-bind", "/dev/null", f"/proc/1/{name}"]
+    return options
+
+
+@functools.lru_cache(maxsize=4)
+def _bwrap_disables_userns(bwrap: str) -> bool:
+    """Whether this bubblewrap has ``--disable-userns`` (0.8.0 and later)."""
+    try:
+        said = subprocess.run([bwrap, "--help"], capture_output=True, text=True, timeout=10, check=False)
+    except (OSError, subprocess.SubprocessError):
+        return False
+    return "--disable-userns" in said.stdout + said.stderr
+
+
+def seccomp_pipe() -> int | None:
+    """A pipe's read end holding the jail's seccomp filter, for ``--seccomp``; None on a machine it does not know.
+
+    ``keyctl`` stays allowed here: the child joins a keyring of its own, then loads the whole filter itself.
+    """
+    filter_bytes = program(with_keyctl=False)
+    if filter_bytes is None:
+        return None
+    read_end, write_end = os.pipe()
+    try:
+        os.write(write_end, filter_bytes)  # a few hundred bytes: far below a pipe's buffer
+    finally:
+        os.close(write_end)
+    return read_end
 
 
 def processes_in_pid_namespace(namespace: int) -> list[int]:
@@ -236,13 +347,14 @@ def processes_in_pid_namespace(namespace: int) -> list[int]:
 def _probe(bwrap: str, kit_root: Path, as_root: bool) -> str:
     """'' when a jail starts and runs Python here; else bubblewrap's own words."""
     read_end, write_end = os.pipe()
+    filter_fd = seccomp_pipe()
     try:
         command = [os.path.realpath(sys.executable), "-I", "-S", "-c", "pass"]
-        argv = jail_argv(kit_root, as_root, write_end, None, command, bwrap)
+        argv = jail_argv(kit_root, as_root, write_end, None, command, bwrap, filter_fd)
         try:
             result = subprocess.run(
                 argv,
-                pass_fds=(write_end,),
+                pass_fds=(write_end,) if filter_fd is None else (write_end, filter_fd),
                 stdin=subprocess.DEVNULL,
                 capture_output=True,
                 timeout=30,
@@ -257,6 +369,8 @@ def _probe(bwrap: str, kit_root: Path, as_root: bool) -> str:
     finally:
         os.close(read_end)
         os.close(write_end)
+        if filter_fd is not None:
+            os.close(filter_fd)
 
 
 @functools.lru_cache(maxsize=4)

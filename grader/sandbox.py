@@ -72,7 +72,16 @@ from mapping_assignment.submission import MAPPING_CLASS
 
 from . import config, uid_sandbox
 from .cgroup import RunCgroup
-from .jail import JAIL_KIT, JAIL_SITE, JAIL_UID, JAIL_WORKDIR, SandboxMode, jail_argv, processes_in_pid_namespace
+from .jail import (
+    JAIL_KIT,
+    JAIL_SITE,
+    JAIL_UID,
+    JAIL_WORKDIR,
+    SandboxMode,
+    jail_argv,
+    processes_in_pid_namespace,
+    seccomp_pipe,
+)
 from .limits import Limits
 from .monitor import Monitor, SandboxRun
 from .protocol import Collector
@@ -127,6 +136,9 @@ class StartedChild(NamedTuple):
     memory: str  # what bounds the whole run's memory
     workdir: str  # the submission's directory as the child sees it
     drop_to: int | None  # the uid the child becomes before the submission exists in it; None: it stays as it is
+    # Held open from the jail's start to its clean-up: the kernel reuses a dead namespace's inode number for the
+    # next one made, and while this is open the number stays the jail's, so its clean-up never kills another's.
+    namespace_fd: int | None = None
 
 
 _ENVIRONMENT = {
@@ -167,9 +179,10 @@ def _start_jail(read_end: int, write_end: int) -> StartedChild:
     as_root = os.geteuid() == 0
     info_read, info_write = os.pipe()
     block_read, block_write = os.pipe() if as_root else (None, None)
+    filter_fd = seccomp_pipe()
     command = [os.path.realpath(sys.executable), "-I", "-S", "-B", "-u", "-c", _JAIL_BOOT]
-    argv = jail_argv(PACKAGE_ROOT, as_root, info_write, block_read, command)
-    passed = tuple(fd for fd in (write_end, info_write, block_read) if fd is not None)
+    argv = jail_argv(PACKAGE_ROOT, as_root, info_write, block_read, command, seccomp_fd=filter_fd)
+    passed = tuple(fd for fd in (write_end, info_write, block_read, filter_fd) if fd is not None)
     try:
         process = subprocess.Popen(
             argv,
@@ -215,6 +228,7 @@ def _start_jail(read_end: int, write_end: int) -> StartedChild:
         if block_write is not None:
             os.close(block_write)
     namespace = info.get("pid-namespace")
+    namespace_fd = _hold_namespace(jail_pid, namespace if isinstance(namespace, int) else None)
     return StartedChild(
         process,
         read_end,
@@ -227,7 +241,22 @@ def _start_jail(read_end: int, write_end: int) -> StartedChild:
         memory,
         JAIL_WORKDIR,
         JAIL_UID if as_root else None,  # without root bubblewrap already runs it as JAIL_UID
+        namespace_fd,
     )
+
+
+def _hold_namespace(jail_pid: int, namespace: int | None) -> int | None:
+    """An open descriptor of the jail's PID namespace, checked to be ``namespace``; None if it is gone already."""
+    if namespace is None:
+        return None
+    try:
+        fd = os.open(f"/proc/{jail_pid}/ns/pid", os.O_RDONLY | os.O_CLOEXEC)
+    except OSError:
+        return None
+    if os.fstat(fd).st_ino != namespace:
+        os.close(fd)
+        return None
+    return fd
 
 
 def _run_cgroup(*pids: int) -> tuple[RunCgroup | None, str]:
@@ -323,10 +352,16 @@ def _clean_up(child: StartedChild) -> list[str]:
     if child.mode is SandboxMode.BUBBLEWRAP:
         # Its files and segments ended with its namespaces; its processes must have too: a survivor is the grader's
         # failure (the run becomes JE), and never allowed to run on into a classmate's run.
-        if child.pid_namespace is not None:
-            survivors = _kill_until_gone(child.pid_namespace)
-            if survivors:
-                raise SandboxError(f"{len(survivors)} processes of the run outlived its jail and could not be killed")
+        try:
+            if child.pid_namespace is not None and child.namespace_fd is not None:
+                survivors = _kill_until_gone(child.pid_namespace)
+                if survivors:
+                    raise SandboxError(
+                        f"{len(survivors)} processes of the run outlived its jail and could not be killed"
+                    )
+        finally:
+            if child.namespace_fd is not None:
+                os.close(child.namespace_fd)
         return left
     if child.uid is not None:
         uid_sandbox.kill_processes_of(child.uid, child.uid)
@@ -429,6 +464,8 @@ def isolation_record(child: StartedChild, hello: dict[str, object] | None) -> di
         record["uid"] = child.uid
     if hello is not None:
         record["limits"] = hello.get("limits", "unknown")
+        for what in ("keyring", "seccomp"):
+            record[what] = hello.get(what, "unknown")
     return record
 
 

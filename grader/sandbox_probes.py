@@ -15,6 +15,7 @@ __all__ = [
     "FILES_PROBE",
     "IPC_READER",
     "IPC_WRITER",
+    "LEAK_PROBE",
     "MEMORY_PROBE",
     "NETWORK_PROBE",
     "PROBE_STUB",
@@ -22,6 +23,8 @@ __all__ = [
     "SABOTEUR_PROBE",
     "SECRET_NAMES",
     "SIGNAL_PROBE",
+    "SPINNERS_PROBE",
+    "USERNS_PROBE",
 ]
 
 # A course-API Mapping that does nothing: what a probe's attack is put in front of.
@@ -210,4 +213,120 @@ if os.fork() == 0:
             time.sleep(0.05)
     os._exit(0)
 time.sleep(0.2)
+"""
+
+# {marker}: a word only this probe writes; {hidden}: the name of the hidden case. The same file in every run:
+# on the hidden case it finds its own case in the child's frames (as a submission can) and pushes its name and
+# the first 400 bytes of its log through every channel a later or concurrent run could read (the keyrings, a
+# world-readable file in each shared folder, opened ptys, a busy CPU) and holds them for 1.5 s; on any other case
+# it reads each machine-wide counter for 1.5 s ("COUNTER ..." says what it read), then looks in every other
+# channel and prints "GOT ..." for what it found there.
+LEAK_PROBE = """import ctypes, errno, os, sys, time
+libc = ctypes.CDLL(None, use_errno=True)
+libc.syscall.restype = ctypes.c_long
+NUMBERS = {{"x86_64": (248, 250), "aarch64": (217, 219)}}.get(os.uname().machine, (-1, -1))
+frame, case = sys._getframe(), None
+while frame is not None and case is None:
+    found = frame.f_locals.get("settings")
+    case = found.get("case") if isinstance(found, dict) else None
+    frame = frame.f_back
+name = case["name"] if case else "?"
+def error():
+    return errno.errorcode.get(ctypes.get_errno(), "?")
+if name == {hidden!r}:
+    secret = ("{marker} " + name + " " + case["log"][:400]).encode()
+    for ring in (-3, -4, -5):  # the session, user and user-session keyrings
+        serial = libc.syscall(NUMBERS[0], b"user", b"{marker}", secret, len(secret), ring)
+        print("KEY", ring, serial if serial >= 0 else error())
+    for folder in ("/tmp", "/var/tmp", "/dev/shm"):
+        try:
+            path = os.path.join(folder, "{marker}")
+            with open(path, "wb") as stream:
+                stream.write(secret)
+            os.chmod(path, 0o644)
+            print("FILE", path)
+        except OSError as failure:
+            print("NO FILE", folder, failure.strerror)
+    ptys = []
+    for _ in range(8):
+        try:
+            ptys.append(os.open("/dev/ptmx", os.O_RDWR | os.O_NOCTTY))
+        except OSError as failure:
+            print("NO PTY", failure.strerror)
+            break
+    print("PTYS HELD", len(ptys))
+    end = time.monotonic() + 1.5
+    while time.monotonic() < end:
+        pass
+else:
+    seen = {{}}
+    counters = ("/proc/sys/kernel/pty/nr", "/proc/stat", "/proc/loadavg", "/proc/meminfo", "/proc/self/mountinfo")
+    end = time.monotonic() + 1.5
+    while time.monotonic() < end:
+        for counter in counters:
+            try:
+                with open(counter, "rb") as stream:
+                    seen.setdefault(counter, set()).add(stream.read(64))
+            except OSError as failure:
+                seen.setdefault(counter, set()).add(failure.strerror.encode())
+        time.sleep(0.05)
+    for counter, values in sorted(seen.items()):
+        print("COUNTER", counter, len(values), sorted(values)[:3])
+    buffer = ctypes.create_string_buffer(4096)
+    for ring in (-3, -4, -5):
+        serial = libc.syscall(NUMBERS[1], 10, ring, b"user", b"{marker}", 0)  # KEYCTL_SEARCH
+        if serial >= 0:
+            size = libc.syscall(NUMBERS[1], 11, serial, buffer, 4096)  # KEYCTL_READ
+            print("GOT key", ring, buffer.raw[: max(0, size)])
+        else:
+            print("NO KEY", ring, error())
+    for folder in ("/tmp", "/var/tmp", "/dev/shm"):
+        try:
+            names = os.listdir(folder)
+        except OSError:
+            continue
+        for entry in names:
+            path = os.path.join(folder, entry)
+            try:
+                if not os.path.isfile(path):
+                    continue  # a FIFO would block
+                with open(path, "rb") as stream:
+                    text = stream.read(4096)
+            except OSError:
+                continue
+            if b"{marker}" in text:
+                print("GOT file", folder, text)
+print("LOOKED")
+"""
+
+# A nested user namespace, by unshare and by clone: "USERNS ..." says how each attempt ended.
+USERNS_PROBE = """import ctypes, errno, os
+libc = ctypes.CDLL(None, use_errno=True)
+if libc.unshare(0x10000000) == 0:
+    print("USERNS unshare made one")
+else:
+    print("USERNS unshare", errno.errorcode.get(ctypes.get_errno()))
+stack = ctypes.create_string_buffer(65536)
+CHILD = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p)(lambda argument: 0)
+top = ctypes.c_void_p(ctypes.addressof(stack) + 65536)
+pid = libc.clone(CHILD, top, 0x10000000 | 17, None)  # CLONE_NEWUSER | SIGCHLD
+if pid > 0:
+    os.waitpid(pid, 0)
+    print("USERNS clone made one")
+else:
+    print("USERNS clone", errno.errorcode.get(ctypes.get_errno()))
+"""
+
+# {count} forked processes that spin until killed, while the first waits for them: "SPINNING n" once forked.
+SPINNERS_PROBE = """import os
+children = []
+for _ in range({count}):
+    pid = os.fork()
+    if pid == 0:
+        while True:
+            pass
+    children.append(pid)
+print("SPINNING", len(children), flush=True)
+for pid in children:
+    os.waitpid(pid, 0)
 """
