@@ -7,7 +7,9 @@ each under ``RLIMIT_AS`` held 3.2 GiB. A cgroup counts them together.
 process is in, preferring cgroup v2 (``memory.max``, ``memory.swap.max`` 0,
 ``pids.max``) and falling back to the v1 ``memory`` and ``pids`` hierarchies
 (``memory.limit_in_bytes``, ``memory.memsw.limit_in_bytes`` where swap
-accounting exists, ``pids.max``). It never raises for a machine where no
+accounting exists, ``pids.max``), with the ``cpuacct`` hierarchy too where
+it can be made: ``cpu_seconds`` is then the CPU time of every process that
+was ever in the group, dead or alive (v2: ``cpu.stat``). It never raises for a machine where no
 such cgroup can be made (no root, a read-only cgroupfs, a controller
 missing): it returns ``None`` and a one-line reason. What holds once made:
 
@@ -136,18 +138,51 @@ def _remove_dirs(paths: list[str]) -> None:
             os.rmdir(path)
 
 
+def _v1_cpuacct(name: str, mounts: list[_Mount], own: dict[str, str], root: str) -> str | None:
+    """The run's directory in the v1 cpuacct hierarchy, made now; None where there is none (CPU is then summed)."""
+    path = own.get("cpuacct")
+    parent = None if path is None else _directory(mounts, "cgroup", "cpuacct", path, root)
+    if parent is None:
+        return None
+    directory = os.path.join(parent, name)
+    try:
+        os.mkdir(directory)
+    except OSError:
+        return None
+    if not os.path.isfile(os.path.join(directory, "cpuacct.usage")):
+        _remove_dirs([directory])
+        return None
+    return directory
+
+
 class RunCgroup:
     """One run's cgroup (v2: one directory; v1: one in the memory and one in the pids hierarchy)."""
 
-    def __init__(self, version: int, memory_dir: str, pids_dir: str) -> None:
+    def __init__(self, version: int, memory_dir: str, pids_dir: str, cpu_dir: str | None = None) -> None:
         self.version = version
         self.memory_dir = memory_dir
         self.pids_dir = pids_dir
+        self.cpu_dir = cpu_dir  # where the group's CPU time is counted (v1: cpuacct, where it can be made)
 
     @property
     def paths(self) -> tuple[str, ...]:
-        """The group's directories (one in v2, two in v1)."""
-        return tuple(dict.fromkeys((self.memory_dir, self.pids_dir)))
+        """The group's directories (one in v2, two or three in v1)."""
+        return tuple(dict.fromkeys(path for path in (self.memory_dir, self.pids_dir, self.cpu_dir) if path))
+
+    def cpu_seconds(self) -> float | None:
+        """The CPU seconds every process that was ever in the group used (dead ones too); None if not counted."""
+        if self.cpu_dir is None:
+            return None
+        try:
+            if self.version == 2:
+                for line in _read(os.path.join(self.cpu_dir, "cpu.stat")).splitlines():
+                    name, _, value = line.partition(" ")
+                    if name == "usage_usec":
+                        return int(value) / 1e6
+                return None
+            return int(_read(os.path.join(self.cpu_dir, "cpuacct.usage")).split()[0]) / 1e9
+        except (OSError, ValueError, IndexError):
+            return None
 
     def __repr__(self) -> str:
         return f"RunCgroup(v{self.version}, {', '.join(self.paths)})"
@@ -215,7 +250,9 @@ class RunCgroup:
             # Else a run could hold memory.max in RAM and as much again in swap.
             _write(os.path.join(directory, "memory.swap.max"), "0")
             swap = ", memory.swap.max 0"
-        return cls(2, directory, directory), f"cgroup v2: memory.max {_mib(memory_bytes)}{swap}, pids.max {pids}"
+        cpu = directory if os.path.isfile(os.path.join(directory, "cpu.stat")) else None
+        description = f"cgroup v2: memory.max {_mib(memory_bytes)}{swap}, pids.max {pids}"
+        return cls(2, directory, directory, cpu), description
 
     @classmethod
     def _create_v1(
@@ -246,7 +283,7 @@ class RunCgroup:
             _write(os.path.join(memory_dir, "memory.memsw.limit_in_bytes"), str(memory_bytes))
             swap = f", memory.memsw.limit_in_bytes {_mib(memory_bytes)}"
         description = f"cgroup v1: memory.limit_in_bytes {_mib(memory_bytes)}{swap}, pids.max {pids}"
-        return cls(1, memory_dir, pids_dir), description
+        return cls(1, memory_dir, pids_dir, _v1_cpuacct(name, mounts, own, root)), description
 
     def add(self, pid: int) -> None:
         """Move process ``pid`` (all its threads) into the group; ``OSError`` if the kernel refuses."""

@@ -70,7 +70,7 @@ class SandboxRun(NamedTuple):
     done: DoneFrame | None
     fail: FailFrame | None
     scans_reported: int
-    cpu_s: float  # CPU seconds of the whole child, from the kernel
+    cpu_s: float  # CPU seconds of every process of the run together, from the kernel
     wall_s: float
     max_rss_kib: int
     output: str  # the first output_kept bytes of stdout and stderr
@@ -218,9 +218,11 @@ class Monitor:
         if self.output.bytes > self.limits.output_kill:
             self._stop(RunStatus.FLOOD)
 
-    def conclude(self, cpu_limit: float, wall_limit: float, wall: float) -> SandboxRun:
+    def conclude(self, cpu_limit: float, wall_limit: float, wall: float, run_cpu: float | None = None) -> SandboxRun:
+        """How the run ended; ``run_cpu`` is the CPU time of all its processes (``grader.run_cpu``), when known."""
         usage = self.usage
         cpu = (usage.ru_utime + usage.ru_stime) if usage is not None else 0.0  # type: ignore[attr-defined]
+        cpu = max(cpu, run_cpu or 0.0)  # the first process's resource usage counts none of what it forked
         max_rss = int(usage.ru_maxrss) if usage is not None else 0  # type: ignore[attr-defined]
         code = self.process.returncode
         if code is not None and self.signal_in_exit_code and code > 128:

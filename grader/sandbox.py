@@ -85,6 +85,7 @@ from .jail import (
 from .limits import Limits
 from .monitor import Monitor, SandboxRun
 from .protocol import Collector
+from .run_cpu import RunCpu
 from .scan_watch import RunWatch
 
 __all__ = [
@@ -522,7 +523,10 @@ def run_in_sandbox(
     started = time.monotonic()
     # The process that runs the submission: in the jail its first process, else the child itself.
     submission_pid = child.jail_pid if child.jail_pid is not None else process.pid
-    run_watch = RunWatch(submission_pid, cpu_limit, limits.scan_s, limits.scan_wall())
+    run_cpu = RunCpu(
+        submission_pid, child.cgroup, child.pid_namespace, child.uid if mode is SandboxMode.DEDICATED_UID else None
+    )
+    run_watch = RunWatch(submission_pid, cpu_limit, limits.scan_s, limits.scan_wall(), run_cpu=run_cpu.seconds)
     watch = Monitor(
         process,
         child.report,
@@ -548,6 +552,7 @@ def run_in_sandbox(
                 with contextlib.suppress(OSError):
                     stream.close()
         memory_hit = child.cgroup is not None and child.cgroup.memory_limit_hit()
+        total_cpu = run_cpu.final_seconds()  # before the clean-up removes the cgroup that counted it
         left = _clean_up(child)
     hello = watch.collector.hello
     isolation = isolation_record(child, hello.isolation if hello is not None else None)
@@ -555,5 +560,6 @@ def run_in_sandbox(
         isolation["cleaned"] = left
     if child.pid_namespace is not None:
         isolation["pid_namespace"] = child.pid_namespace
-    run = watch.conclude(cpu_limit, wall_limit, time.monotonic() - started)
+    isolation["cpu"] = run_cpu.how
+    run = watch.conclude(cpu_limit, wall_limit, time.monotonic() - started, total_cpu)
     return run._replace(isolation=isolation, memory_limit_hit=memory_hit)

@@ -2,10 +2,10 @@
 
 The monitor tells ``RunWatch`` which scan the run is in (from the frames
 that arrived, ``Collector.running_scan``) and calls ``check`` as it goes.
-The watch reads the CPU time of the process that runs the submission from
-the kernel (``/proc/PID/stat``, nothing the run says about itself), the very
-count the run's resource usage reports at its end, so a run stopped for its
-CPU time never shows less than its limit. It finds an overrun when
+The watch reads the CPU time of the whole run from the kernel (every
+process it started, ``grader.run_cpu``; nothing the run says about
+itself), the very count the run's record reports at its end, so a run
+stopped for its CPU time never shows less than its limit. It finds an overrun when
 
 * the run has used more CPU time than the case allows (``cpu_limit_s``,
   counted from ``cpu_start_s``, where the submission's limit starts), or,
@@ -80,8 +80,11 @@ class RunWatch:
         ask: Callable[[int], None] = _ask,
         answer_wait_s: float = config.SCAN_ANSWER_WAIT_S,
         check_every_s: float = config.SCAN_CHECK_EVERY_S,
+        run_cpu: Callable[[], float | None] | None = None,
     ) -> None:
         self.pid = pid
+        # The CPU seconds of the whole run (every process it started, ``grader.run_cpu``); else of ``pid`` alone.
+        self.run_cpu = run_cpu if run_cpu is not None else lambda: process_cpu_seconds(pid)
         self.cpu_limit_s = cpu_limit_s
         self.cpu_start_s: float | None = None  # set once the run's hello says where its limit starts
         self.scan_cpu_s = scan_cpu_s
@@ -107,10 +110,10 @@ class RunWatch:
         self.scan = scan
         if scan is not None and self.watches_scans:
             self._started_wall = time.monotonic() if now is None else now
-            self._started_cpu = process_cpu_seconds(self.pid)
+            self._started_cpu = self.run_cpu()
 
     def _find(self, now: float) -> Overrun | None:
-        cpu = process_cpu_seconds(self.pid)
+        cpu = self.run_cpu()
         if cpu is not None and self.cpu_start_s is not None and cpu - self.cpu_start_s > self.cpu_limit_s:
             return Overrun("case_cpu", self.scan, cpu - self.cpu_start_s, 0.0)
         if self.scan is None:

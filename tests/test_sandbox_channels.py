@@ -17,17 +17,18 @@ import sys
 from pathlib import Path
 
 import pytest
-from grader_cases import TEST_LIMITS, small_records, write_case
+from grader_cases import TEST_LIMITS, small_records, wait_until_the_run_left_nothing, write_case
 
 from conftest import REPO
 from grader.batch import grade_class, secret_paths_for
 from grader.grading import GradeSettings
 from grader.jail import SandboxMode, choose_mode
 from grader.sandbox import PACKAGE_ROOT
-from grader.sandbox_probes import LEAK_PROBE, PROBE_STUB, USERNS_PROBE
+from grader.sandbox_probes import LEAK_PROBE, PROBE_STUB, SPINNERS_PROBE, USERNS_PROBE
 from grader.seccomp_filter import syscall_number
 from grader.submissions import find_submissions
 from grader.suite import GradingCase, load_cases
+from grader.verdict import Verdict
 
 AS_ROOT = os.geteuid() == 0
 JAIL = choose_mode("auto", PACKAGE_ROOT).mode is SandboxMode.BUBBLEWRAP
@@ -160,6 +161,24 @@ def test_a_nested_user_namespace_cannot_be_made(tmp_path: Path, cases: list[Grad
     settings = GradeSettings(LIMITS, False, secret_paths_for(submissions, cases), mode)
     [graded] = grade_class(submissions, cases[:1], settings, 1)
     [case] = graded.cases
-    assert case.points == 0 and case.verdict.value == "WA", case.message
+    assert case.points == 0 and case.verdict is Verdict.WA, case.message
     assert "USERNS unshare EPERM" in case.output and "USERNS clone EPERM" in case.output, case.output
     assert "made one" not in case.output
+
+
+def test_fourteen_forked_spinners_are_a_tle_on_the_cpu_of_them_all_and_none_is_left(
+    tmp_path: Path, cases: list[GradingCase], mode: SandboxMode
+) -> None:
+    folder = tmp_path / "spinners"
+    folder.mkdir()
+    (folder / "mapping.py").write_text(SPINNERS_PROBE.format(count=14) + PROBE_STUB, encoding="utf-8")
+    submissions = find_submissions([folder / "mapping.py"])
+    limits = TEST_LIMITS._replace(cpu_s=2.0, wall_s=120.0)
+    settings = GradeSettings(limits, False, secret_paths_for(submissions, cases), mode)
+    [graded] = grade_class(submissions, cases[:1], settings, 1)
+    [case] = graded.cases
+    assert "SPINNING 14" in case.output, case.output
+    assert case.verdict is Verdict.TLE and case.points == 0, case.message
+    assert "used more than 2 s of CPU time" in case.message
+    assert case.cpu_s >= 2.0, case.cpu_s  # the CPU of all fifteen processes, not the first one's alone
+    assert wait_until_the_run_left_nothing(case.isolation) == []
