@@ -28,6 +28,7 @@ from .jail import MODE_NAMES, MODE_VARIABLE, ModeChoice, SandboxMode, choose_mod
 from .noise_feedback import noise_legend, write_noise_pictures
 from .report import write_gradebook, write_json
 from .results import SubmissionResult
+from .safe_text import safe_file_name, shown
 from .sandbox import PACKAGE_ROOT, Limits, SandboxError, refuse_readable_secrets
 from .sandbox_check import run_sandbox_check
 from .submissions import SubmissionsError, find_submissions
@@ -200,8 +201,9 @@ def _report(args: argparse.Namespace, results: list[SubmissionResult], selection
             replays = write_replays(result, args.feedback)
             if pictures or replays:
                 print(
-                    f"{result.submission}: {len(pictures)} pictures and {len(replays)} replays "
-                    f"in {args.feedback / result.submission}/ (open <case>/replay.html in a browser)"
+                    f"{shown(result.submission)}: {len(pictures)} pictures and {len(replays)} replays "
+                    f"in {shown(str(args.feedback / safe_file_name(result.submission)))}/ "
+                    "(open <case>/replay.html in a browser)"
                 )
             _report_noise_pictures(result, args.feedback)
 
@@ -211,7 +213,7 @@ def _report_noise_pictures(result: SubmissionResult, directory: Path) -> None:
     for case, paths in drawn:
         score = case.score
         scores = f"precision {score.precision:.3f}, recall {score.recall:.3f}, F1 {score.f1:.3f}" if score else ""
-        print(f"{result.submission}: {case.name} (noise): {scores}; {paths[-1]}")
+        print(f"{shown(result.submission)}: {case.name} (noise): {scores}; {shown(str(paths[-1]))}")
     if drawn:
         print(f"  ({noise_legend()})")
 

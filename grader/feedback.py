@@ -32,6 +32,7 @@ from mapping_assignment.scan_geometry import beam_at_cell, scan_geometry
 
 from .difference_pictures import write_difference_pictures
 from .results import CheckName, Detail, SubmissionResult
+from .safe_text import safe_file_name
 from .scoring import MapDifference, MapScore, UpdateProblem, UpdateSummary
 
 __all__ = [
@@ -227,13 +228,22 @@ def replay_input(
     return ReplayInput(case, title, run, list(rectangles), reference, reasons, list(notes))
 
 
+def feedback_folder(directory: Path, submission: str, case: str) -> Path:
+    """``directory/<submission>/<case>``, each a safe file name of its own (a name is the student's data).
+
+    >>> feedback_folder(Path("out"), "..", "square_room").parent.parent
+    PosixPath('out')
+    """
+    return directory / safe_file_name(submission) / safe_file_name(case)
+
+
 def write_replays(result: SubmissionResult, directory: Path) -> list[Path]:
     """``replay.html`` of every failing public case under ``directory/<submission>/<case>/``."""
     written = []
     for case in result.cases:
         if case.replay is None or case.hidden:
             continue
-        folder = directory / result.submission / case.name
+        folder = feedback_folder(directory, result.submission, case.name)
         folder.mkdir(parents=True, exist_ok=True)
         write_replay(folder / REPLAY_NAME, case.replay)
         written.append(folder / REPLAY_NAME)
@@ -246,7 +256,7 @@ def write_pictures(result: SubmissionResult, directory: Path) -> list[Path]:
     for case in result.cases:
         if case.maps is None or case.hidden:
             continue
-        folder = directory / result.submission / case.name
+        folder = feedback_folder(directory, result.submission, case.name)
         folder.mkdir(parents=True, exist_ok=True)
         maps = case.maps
         pairs = [("map", maps.expected_map, maps.got_map), ("inflated_map", maps.expected_inflated, maps.got_inflated)]

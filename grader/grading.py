@@ -27,6 +27,7 @@ from .noise_grading import grade_noise_case, noise_case_result
 from .results import AnyCaseResult, CaseMaps, CaseResult, Detail
 from .run_failure import failure_verdict
 from .run_judging import REFUSED_HIDDEN, GradeSettings, refuses_hidden
+from .safe_text import shown
 from .sandbox import run_in_sandbox
 from .scoring import Checks, MapScore, ScanChecker, score_maps
 from .submissions import Submission
@@ -185,7 +186,7 @@ def _grade(
         cancel,
         children.take() if children is not None else None,
     )
-    title = f"{submission.name}: {submission.path.name} on {case.name}"
+    title = shown(f"{submission.name}: {submission.path.name} on {case.name}")
     if run.status is not RunStatus.DONE or run.done is None:
         verdict, message = failure_verdict(run, settings.limits, case.lines, str(submission.folder))
         note = f"partial: {verdict.value} ({verdict.meaning}) after {checker.scans} scans; this replay shows them"

@@ -35,6 +35,7 @@ from mapping_assignment.render import cells_to_rgb, write_map_png
 
 from .noise_score import near_cells
 from .results import NoiseCaseResult, SubmissionResult
+from .safe_text import safe_file_name
 
 __all__ = [
     "NOISE_PICTURE_NAMES",
@@ -141,7 +142,7 @@ def write_noise_pictures(result: SubmissionResult, directory: Path) -> list[tupl
     for case in result.noise:
         if case.maps is None or case.hidden:
             continue
-        folder = directory / result.submission / case.name
+        folder = directory / safe_file_name(result.submission) / safe_file_name(case.name)
         folder.mkdir(parents=True, exist_ok=True)
         truth_name, map_name, against_name = NOISE_PICTURE_NAMES
         write_map_png(folder / truth_name, case.maps.truth)

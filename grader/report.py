@@ -50,7 +50,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import re
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -60,6 +59,7 @@ from mapping_assignment.atomic_write import write_text_atomically
 from .noise_feedback import points_text
 from .noise_score import NoiseScore
 from .results import CaseResult, CheckName, Detail, NoiseCaseResult, SubmissionResult
+from .safe_text import csv_cell, safe_file_name
 from .scoring import Checks
 from .verdict import Verdict
 
@@ -77,13 +77,12 @@ SCHEMA = 1
 
 
 def file_name_for(student: str) -> str:
-    """A file name for ``student`` that stays inside its folder.
+    """A file name for ``student`` that stays inside its folder, never shared with another student's.
 
-    >>> file_name_for("../alice smith"), file_name_for("bob")
-    ('_.._alice_smith', 'bob')
+    >>> file_name_for("../alice smith")[:16], file_name_for("bob")
+    ('_.._alice_smith_', 'bob')
     """
-    name = re.sub(r"[^A-Za-z0-9._-]", "_", student)
-    return "_" + name if not name or name.startswith(".") else name
+    return safe_file_name(student)
 
 
 def _case_record(case: CaseResult) -> dict[str, Any]:
@@ -231,7 +230,7 @@ def gradebook_text(results: Sequence[SubmissionResult]) -> str:
     noise_header = [*(f"{name} (noise)" for name in noisy), "noise_total", "noise_max"] if noisy else []
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(["student", *names, "total", "max", "grade", *noise_header])
+    writer.writerow([csv_cell(cell) for cell in ["student", *names, "total", "max", "grade", *noise_header]])
     for result in results:
         points = {case.name: case.points for case in result.cases}
         row: list[object] = [result.submission, *(points.get(name, "") for name in names)]
@@ -239,7 +238,7 @@ def gradebook_text(results: Sequence[SubmissionResult]) -> str:
         if noisy:
             noise_points = {case.name: points_text(case.points) for case in result.noise}
             row += [*(noise_points.get(name, "") for name in noisy), points_text(result.noise_total), result.noise_max]
-        writer.writerow(row)
+        writer.writerow([csv_cell(cell) for cell in row])  # a student's name is no formula
     return buffer.getvalue()
 
 

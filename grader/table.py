@@ -13,6 +13,7 @@ from typing import Literal, NamedTuple
 from . import config
 from .noise_feedback import noise_summary_text, noise_table_lines
 from .results import CaseResult, NoiseCaseResult, SubmissionResult
+from .safe_text import shown
 from .verdict import Verdict
 
 __all__ = ["COURSE_CASES", "CaseSelection", "format_submission", "format_summary_line", "sandbox_text"]
@@ -106,7 +107,8 @@ def format_submission(
     """The terminal table of a submission, its total (and grade, for the course's cases), the noise level's own
     rows, then what failed. A public noisy case shows its scores even at full points: its F1 is worth reading."""
     width = max([20, *(len(case.name) for case in result.cases)])
-    lines = [f"{result.submission}: {result.path}" + (" (unchanged since the last run)" if result.reused else "")]
+    heading = f"{shown(result.submission)}: {shown(result.path)}"  # the student's names, escaped
+    lines = [heading + (" (unchanged since the last run)" if result.reused else "")]
     if result.cases:
         lines.append(f"  {'case':<{width}} verdict   E   C  points       time")
         for case in result.cases:
@@ -134,4 +136,4 @@ def format_summary_line(result: SubmissionResult, selection: CaseSelection = COU
     note = " (unchanged)" if result.reused else ""
     grade = f"grade {result.grade}" if selection.graded else selection.label
     noise = noise_summary_text(result)
-    return f"{result.submission:<24} {result.total:>4}/{result.max:<4} {grade}  {verdicts}{noise}{note}"
+    return f"{shown(result.submission):<24} {result.total:>4}/{result.max:<4} {grade}  {verdicts}{noise}{note}"
