@@ -45,6 +45,7 @@ __all__ = [
     "failure_results",
     "noise_test",
     "submission_results",
+    "visible_execution_time",
 ]
 
 Visibility = Literal["visible", "hidden", "after_due_date", "after_published"]
@@ -168,8 +169,29 @@ def _summary(result: SubmissionResult) -> str:
     return "\n".join(lines)
 
 
+def visible_execution_time(result: SubmissionResult, execution_time_s: float) -> float:
+    """The grading's wall time as students may see it: with hidden cases, the visible runs' time alone.
+
+    How long a hidden run took says something of the hidden case (its size, where a submission slowed
+    down), so neither its time nor a total that holds it is shown; the staff's records keep both.
+
+    >>> from grader.scoring import Checks
+    >>> seen = CaseResult("room", False, Verdict.AC, 10, 1, 11, 11, Checks(True, True, True), 2.0, 3.0, "")
+    >>> hidden = seen._replace(name="secret", hidden=True, wall_s=40.0)
+    >>> visible_execution_time(SubmissionResult.of_cases("a", "a.py", "", [seen, hidden], {}), 45.0)
+    3.0
+    """
+    runs = [*result.cases, *result.noise]
+    if not any(case.hidden for case in runs):
+        return execution_time_s
+    return sum(case.wall_s for case in runs if not case.hidden)
+
+
 def submission_results(result: SubmissionResult, execution_time_s: float) -> dict[str, Any]:
-    """results.json for a graded submission: the total, two tests per case, then one per noisy case."""
+    """results.json for a graded submission: the total, two tests per case, then one per noisy case.
+
+    ``execution_time_s`` is the grading's wall time; students are shown ``visible_execution_time``.
+    """
     tests = [test.to_json() for number, case in enumerate(result.cases, start=1) for test in case_tests(case, number)]
     first = len(result.cases) + 1
     tests += [noise_test(case, number).to_json() for number, case in enumerate(result.noise, start=first)]
@@ -178,7 +200,7 @@ def submission_results(result: SubmissionResult, execution_time_s: float) -> dic
         extra["noise"] = {"total": result.noise_total, "max": result.noise_max}
     return {
         "score": result.total,
-        "execution_time": round(execution_time_s),
+        "execution_time": round(visible_execution_time(result, execution_time_s)),
         "output": _summary(result),
         "visibility": "visible",
         "stdout_visibility": "hidden",

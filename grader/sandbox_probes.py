@@ -215,7 +215,7 @@ if os.fork() == 0:
 time.sleep(0.2)
 """
 
-# {marker}: a word only this probe writes; {hidden}: the name of the hidden case. The same file in every run:
+# {marker}: a word only this probe writes; {hidden}: the names of the hidden cases. The same file in every run:
 # on the hidden case it finds its own case in the child's frames (as a submission can) and pushes its name and
 # the first 400 bytes of its log through every channel a later or concurrent run could read (the keyrings, a
 # world-readable file in each shared folder, opened ptys, a busy CPU) and holds them for 1.5 s; on any other case
@@ -233,7 +233,7 @@ while frame is not None and case is None:
 name = case["name"] if case else "?"
 def error():
     return errno.errorcode.get(ctypes.get_errno(), "?")
-if name == {hidden!r}:
+if name in {hidden!r}:
     secret = ("{marker} " + name + " " + case["log"][:400]).encode()
     for ring in (-3, -4, -5):  # the session, user and user-session keyrings
         serial = libc.syscall(NUMBERS[0], b"user", b"{marker}", secret, len(secret), ring)

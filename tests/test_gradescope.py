@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import doctest
 import json
 import os
+import secrets
 import shutil
 import subprocess
 import sys
@@ -16,6 +18,7 @@ import pytest
 
 from conftest import REPO, STUB
 from grader import gradescope_results
+from grader.sandbox_probes import LEAK_PROBE, PROBE_STUB
 from gradescope import autograde, build, deadline
 from gradescope.autograde import SubmissionProblem, find_mapping_file
 from gradescope.build import BuildError, build_autograder
@@ -344,3 +347,36 @@ def test_without_namespaces_each_run_has_a_dedicated_uid_and_the_hidden_cases_st
     assert len(document["tests"]) == 16
     assert "hidden cases: permission denied" in document["tests"][0]["output"]
     assert document["extra_data"]["sandbox"]["mode"] == "dedicated-uid"
+
+
+DOCKER_BWRAP = """#!/bin/sh
+echo "bwrap: No permissions to creating new namespace, likely because the kernel does not allow" \\
+    "non-privileged user namespaces." >&2
+exit 1
+"""
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="the dedicated-uid fallback needs root")
+def test_where_bubblewrap_fails_as_in_docker_no_hidden_byte_reaches_a_visible_test(root: Path, tmp_path: Path) -> None:
+    """The hidden runs push their case through the keyrings, /tmp, /dev/shm and the counters; public runs look."""
+    fake = tmp_path / "docker_bin"
+    fake.mkdir()
+    (fake / "bwrap").write_text(DOCKER_BWRAP)
+    (fake / "bwrap").chmod(0o755)
+    marker = f"leak-{secrets.token_hex(6)}"
+    hidden = case_names("hidden")
+    (root / "submission" / "mapping.py").write_text(LEAK_PROBE.format(marker=marker, hidden=hidden) + PROBE_STUB)
+    try:
+        document, printed = run_autograder(root, PATH=f"{fake}:{os.environ.get('PATH', '/usr/bin:/bin')}")
+    finally:
+        for folder in ("/tmp", "/var/tmp", "/dev/shm"):
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(os.path.join(folder, marker))
+    assert "sandbox: dedicated-uid (bubblewrap cannot start a jail here" in printed, printed
+    assert "LOOKED" in printed  # the staff's table: the public runs looked, and the hidden ones pushed
+    shown_to_students = [document["output"], *(test["output"] for test in document["tests"])]
+    visible = [test["output"] for test in document["tests"] if test["visibility"] == "visible"]
+    assert any("LOOKED" in text for text in visible)
+    for text in shown_to_students:
+        assert marker not in text and "GOT" not in text
+        assert not any(name in text for name in hidden), text

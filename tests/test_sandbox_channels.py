@@ -68,7 +68,7 @@ def test_a_hidden_run_tells_a_public_run_of_its_submission_nothing_at_two_jobs(
     marker = f"leak-{secrets.token_hex(6)}"
     folder = tmp_path / "class" / "mallory"
     folder.mkdir(parents=True)
-    (folder / "mapping.py").write_text(LEAK_PROBE.format(marker=marker, hidden=HIDDEN_NAME) + PROBE_STUB)
+    (folder / "mapping.py").write_text(LEAK_PROBE.format(marker=marker, hidden=[HIDDEN_NAME]) + PROBE_STUB)
     submissions = find_submissions([tmp_path / "class"])
     # --reveal-hidden, so that the test can read what the hidden run did; it changes no order of runs.
     settings = GradeSettings(LIMITS, True, secret_paths_for(submissions, cases), mode)
@@ -136,7 +136,7 @@ def test_a_key_stored_by_one_grading_is_not_read_by_a_later_one_in_the_graders_s
 ) -> None:
     marker = f"leak-{secrets.token_hex(6)}"
     submission = tmp_path / "mapping.py"
-    submission.write_text(LEAK_PROBE.format(marker=marker, hidden=HIDDEN_NAME) + PROBE_STUB, encoding="utf-8")
+    submission.write_text(LEAK_PROBE.format(marker=marker, hidden=[HIDDEN_NAME]) + PROBE_STUB, encoding="utf-8")
     hidden, public = str(cases[2].case.path), str(cases[0].case.path)
     command = [sys.executable, "-c", IN_A_SESSION_KEYRING, str(syscall_number("keyctl")), GRADE_ONCE, hidden, public]
     command += [str(REPO), str(submission), mode.value]
