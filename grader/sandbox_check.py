@@ -5,8 +5,11 @@ grader there. Each probe is a submission that attacks at import time and
 prints what it managed; the check then looks for itself at what the probe
 left: processes, shared memory, files, a listening socket it tried to reach.
 A row holds, fails, or does not apply to the mode (the whole run's memory
-and disk are bounded only where a cgroup or the jail's tmpfs exist); the
-exit code is 1 when any row that should hold does not.
+and disk are bounded only where a cgroup or the jail's tmpfs exist, and
+the machine's counters are hidden only in the jail); the channels between
+runs, the CPU of forked processes and student-controlled names have rows
+of their own (``grader.sandbox_check_channels``). The exit code is 1 when
+any row that should hold does not.
 """
 
 from __future__ import annotations
@@ -21,7 +24,6 @@ import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import NamedTuple
 
 from mapping_assignment.case import load_case
 
@@ -31,6 +33,7 @@ from .jail import SandboxMode, processes_in_pid_namespace
 from .limits import Limits
 from .monitor import SandboxRun
 from .sandbox import PACKAGE_ROOT, SandboxError, SubmissionFiles, refuse_readable_secrets, remove_tree, run_in_sandbox
+from .sandbox_check_channels import CheckRow, channel_rows
 from .sandbox_probes import (
     DISK_PROBE,
     FILES_PROBE,
@@ -49,12 +52,6 @@ __all__ = ["CheckRow", "leftover_processes", "run_sandbox_check", "sandbox_rows"
 
 _LOG = "1, 5, odom, 0, 0, 0, 0, 0, 0, 1; 2, 7, base_scan, 0, 6.28, 3.14, 0, 0, 0.12, 3.5, [1.5 inf], []\n"
 _MAP = {"resolution": 0.05, "width": 20, "height": 20, "origin_x": -0.5, "origin_y": -0.5, "radius": 1}
-
-
-class CheckRow(NamedTuple):
-    what: str
-    holds: bool | None  # None: not guaranteed in this mode, shown for information
-    detail: str
 
 
 def leftover_processes(isolation: dict[str, object], reported: list[int]) -> list[int]:
@@ -99,10 +96,11 @@ class _Probe:
         self.case = load_case(case_dir)
         self.limits = Limits(cpu_s=10.0, wall_s=20.0)
 
-    def run(self, code: str) -> SandboxRun:
+    def run(self, code: str, limits: Limits | None = None) -> SandboxRun:
         files = SubmissionFiles("mapping.py", (("mapping.py", (code + PROBE_STUB).encode()),))
         cells = self.case.params.width * self.case.params.height
-        return run_in_sandbox(files, self.case, cells, lambda frame: None, self.limits, self.mode)
+        chosen = limits if limits is not None else self.limits
+        return run_in_sandbox(files, self.case, cells, lambda frame: None, chosen, self.mode)
 
 
 def _lines(run: SandboxRun, word: str) -> list[str]:
@@ -216,6 +214,9 @@ def _memory_row(probe: _Probe) -> CheckRow:
             "the whole run's memory", False if bounded else None, f"4 processes held {held[0]} MiB; {memory}"
         )
     what = f"held {held[0]} MiB together" if held else "the run was stopped"
+    if not bounded:
+        # Each process is bounded, the run is not: what held here is no guarantee.
+        return CheckRow("the whole run's memory", None, f"not guaranteed: 4 processes of 700 MiB {what}; {memory}")
     return CheckRow("the whole run's memory", True, f"4 processes of 700 MiB {what}; {memory}")
 
 
@@ -291,6 +292,7 @@ def sandbox_rows(mode: SandboxMode) -> list[CheckRow]:
             lambda: _memory_row(probe),
             lambda: _disk_row(probe),
             lambda: _signals_row(probe),
+            *channel_rows(probe),
         ]
         return [check() for check in checks]
     finally:

@@ -88,6 +88,12 @@ def test_sandbox_check_passes_as_an_ordinary_user() -> None:
     finished = as_user(uid, ["-m", "grader", "sandbox-check"], {})
     assert finished.returncode == 0, finished.stdout + finished.stderr
     assert "mode bubblewrap, not root" in finished.stdout and "0 fail" in finished.stdout
+    rows = {line.split("  ")[1].strip(): line for line in finished.stdout.splitlines() if line.startswith("  ")}
+    for row in ("machine-wide counters", "the kernel keyring", "nested user namespaces", "CPU of forked processes"):
+        assert " holds " in rows[row], rows[row]
+    assert "hidden runs beside visible ones" in rows and "student-controlled names" in rows
+    # Only a per-process limit applies without root's cgroup: the row must not claim the run is bounded.
+    assert " n/a " in rows["the whole run's memory"] and "not guaranteed" in rows["the whole run's memory"]
     if AS_ROOT:
         assert processes_of(uid) == []
 
