@@ -235,7 +235,7 @@ def _grade(args: argparse.Namespace) -> int:
             find_case_paths(args.cases, args.suite, _testcases(args.testcases)), find_reference_outputs()
         )
     except (SubmissionsError, SuiteError) as error:
-        print(f"error: {error}", file=sys.stderr)
+        print(f"error: {shown(str(error))}", file=sys.stderr)  # it may name a student's path
         _write_gradescope(args.gradescope, failure_results("grader", f"The grader could not start: {error}"))
         return 2
     limits = Limits(
@@ -251,7 +251,7 @@ def _grade(args: argparse.Namespace) -> int:
         if mode is SandboxMode.DEDICATED_UID:
             refuse_readable_secrets(secrets)
     except (SandboxError, RuntimeError, PermissionError, ValueError) as error:
-        print(f"error: {error}", file=sys.stderr)
+        print(f"error: {shown(str(error))}", file=sys.stderr)  # it may name a student's path
         _write_gradescope(args.gradescope, failure_results("grader", f"The grader could not start: {error}"))
         return 2
     replays = args.feedback is not None
