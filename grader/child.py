@@ -171,7 +171,7 @@ def _isolate(settings: dict[str, Any]) -> tuple[Path, dict[str, Any]]:
         if os.path.isdir(settings["workdir"]):
             os.chown(settings["workdir"], uid, gid)  # the host directory the grader made for this run
         drop_privileges(uid, gid)
-    keyring, filtered = _deny_system_calls()
+    keyring, filtered = _deny_system_calls(required=not settings["shared_user"])
     workdir = _write_files(settings)
     os.chdir(workdir)
     os.environ.update(HOME=str(workdir), TMPDIR=str(workdir))
@@ -180,13 +180,22 @@ def _isolate(settings: dict[str, Any]) -> tuple[Path, dict[str, Any]]:
     return workdir, {"uid": os.getuid(), "limits": limits_set, "keyring": keyring, "seccomp": filtered}
 
 
-def _deny_system_calls() -> tuple[str, str]:
-    """A keyring of the run's own, then the seccomp filter (``grader.seccomp_filter``); what held, for the hello."""
-    keyring = join_fresh_session_keyring()
-    filter_bytes = program(with_keyctl=True)
-    if filter_bytes is None:
-        return keyring, "none: a machine the filter does not know"
-    install(filter_bytes)
+def _deny_system_calls(required: bool) -> tuple[str, str]:
+    """A keyring of the run's own, then the seccomp filter (``grader.seccomp_filter``); what held, for the hello.
+
+    In a sandbox both must hold (an ``OSError`` ends the run as the sandbox's failure); unsandboxed, on a
+    student's own machine, a kernel without them only says so.
+    """
+    try:
+        keyring = join_fresh_session_keyring()
+        filter_bytes = program(with_keyctl=True)
+        if filter_bytes is None:
+            return keyring, "none: a machine the filter does not know"
+        install(filter_bytes)
+    except OSError as error:
+        if required:
+            raise
+        return "not joined", f"none: {error}"
     return keyring, "keyring, ptrace, bpf, perf, userfaultfd, io_uring, mount and user namespaces denied (EPERM)"
 
 

@@ -89,30 +89,25 @@ JAIL_ENVIRONMENT = {
 JAIL_DEVICES = ("null", "zero", "random", "urandom")
 # /proc entries of the whole machine, not of the jail's namespaces, covered by an empty tmpfs or file:
 # counters another run moves (CPU ticks, memory, interrupts, locks, ptys, keys) and what names host paths.
-_PROC_SHARED_FOLDERS = ("sys", "pressure", "irq", "bus", "tty", "driver", "fs")
+# Readable by the jail's user and moved by what other runs do; each costs bubblewrap a mount (about half a
+# millisecond), so files only root may read (slabinfo, timer_list) or that never change (modules) are left.
+_PROC_SHARED_FOLDERS = ("sys", "pressure")
 _PROC_SHARED_FILES = (
     "stat",
     "loadavg",
     "meminfo",
     "vmstat",
+    "zoneinfo",
+    "buddyinfo",
+    "swaps",
     "uptime",
     "interrupts",
     "softirqs",
     "diskstats",
     "schedstat",
-    "zoneinfo",
-    "buddyinfo",
-    "pagetypeinfo",
-    "slabinfo",
     "locks",
-    "swaps",
-    "partitions",
     "keys",
     "key-users",
-    "timer_list",
-    "kallsyms",
-    "modules",
-    "vmallocinfo",
     "cpuinfo",
 )
 BWRAP_INSTALL_HINT = "install bubblewrap (Debian/Ubuntu: apt install bubblewrap)"

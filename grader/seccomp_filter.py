@@ -33,6 +33,7 @@ import ctypes
 import errno
 import platform
 import struct
+import sys
 
 __all__ = ["install", "join_fresh_session_keyring", "program", "syscall_number"]
 
@@ -110,6 +111,9 @@ _KEYCTL_JOIN_SESSION_KEYRING = 1
 
 
 def _machine() -> str:
+    """This machine's name in ``_NUMBERS``; "" off Linux, whose call numbers these are not."""
+    if not sys.platform.startswith("linux"):
+        return ""
     return platform.machine().lower().replace("amd64", "x86_64").replace("arm64", "aarch64")
 
 
