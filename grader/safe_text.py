@@ -18,7 +18,7 @@ name, ``..`` (a file named ``...py`` has that stem) leaves the folder.
 'alice\\x1b[2J\\n'
 >>> csv_cell("=HYPERLINK(\"http://x\")"), csv_cell("bob"), csv_cell(11)
 ('\'=HYPERLINK("http://x")', 'bob', 11)
->>> safe_file_name("bob"), safe_file_name("..")[:3], safe_file_name("..") != safe_file_name("._")
+>>> safe_file_name("bob"), safe_file_name("..")[:4], safe_file_name("..") != safe_file_name("._")
 ('bob', '_.._', True)
 """
 

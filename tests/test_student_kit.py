@@ -92,7 +92,8 @@ GRADER = [
             "cli config scoring child child_limits sandbox jail cgroup uid_sandbox sandbox_check "
             "sandbox_probes limits protocol monitor feedback report results suite submissions grading batch verdict "
             "expected gradescope_results child_pool noise_feedback noise_grading noise_score noise_truth run_judging "
-            "captured_output difference_pictures run_failure scan_watch table"
+            "captured_output difference_pictures run_failure scan_watch table run_phases run_cpu safe_text "
+            "seccomp_filter sandbox_check_channels"
         ).split()
     ),
 ]
