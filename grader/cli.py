@@ -33,6 +33,7 @@ from .jail import MODE_NAMES, MODE_VARIABLE, ModeChoice, SandboxMode, choose_mod
 from .noise_feedback import noise_legend, write_noise_pictures
 from .report import write_gradebook, write_json
 from .results import SubmissionResult
+from .safe_text import safe_file_name, shown
 from .sandbox import PACKAGE_ROOT, Limits, SandboxError, refuse_readable_secrets
 from .sandbox_check import run_sandbox_check
 from .submissions import SubmissionsError, find_submissions
@@ -116,6 +117,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="address space per run in MiB (default: %(default)g)",
     )
     grade.add_argument("--reveal-hidden", action="store_true", help="show the details of hidden cases too (staff)")
+    grade.add_argument(
+        "--hidden-alone",
+        action="store_true",
+        help="run each hidden case with nothing else running (closes the timing channel between two submissions)",
+    )
     grade.add_argument(
         "--sandbox",
         choices=MODE_NAMES,
@@ -222,8 +228,9 @@ def _report(args: argparse.Namespace, results: list[SubmissionResult], selection
             replays = write_replays(result, args.feedback)
             if pictures or replays:
                 print(
-                    f"{result.submission}: {len(pictures)} pictures and {len(replays)} replays "
-                    f"in {args.feedback / result.submission}/ (open <case>/replay.html in a browser)"
+                    f"{shown(result.submission)}: {len(pictures)} pictures and {len(replays)} replays "
+                    f"in {shown(str(args.feedback / safe_file_name(result.submission)))}/ "
+                    "(open <case>/replay.html in a browser)"
                 )
             _report_noise_pictures(result, args.feedback)
 
@@ -233,7 +240,7 @@ def _report_noise_pictures(result: SubmissionResult, directory: Path) -> None:
     for case, paths in drawn:
         score = case.score
         scores = f"precision {score.precision:.3f}, recall {score.recall:.3f}, F1 {score.f1:.3f}" if score else ""
-        print(f"{result.submission}: {case.name} (noise): {scores}; {paths[-1]}")
+        print(f"{shown(result.submission)}: {case.name} (noise): {scores}; {shown(str(paths[-1]))}")
     if drawn:
         print(f"  ({noise_legend()})")
 
@@ -255,7 +262,7 @@ def _grade(args: argparse.Namespace) -> int:
             find_case_paths(args.cases, args.suite, _testcases(args.testcases)), find_reference_outputs()
         )
     except (SubmissionsError, SuiteError) as error:
-        print(f"error: {error}", file=sys.stderr)
+        print(f"error: {shown(str(error))}", file=sys.stderr)  # it may name a student's path
         _write_gradescope(args.gradescope, failure_results("grader", f"The grader could not start: {error}"))
         return 2
     limits = Limits(
@@ -271,12 +278,12 @@ def _grade(args: argparse.Namespace) -> int:
         if mode is SandboxMode.DEDICATED_UID:
             refuse_readable_secrets(secrets)
     except (SandboxError, RuntimeError, PermissionError, ValueError) as error:
-        print(f"error: {error}", file=sys.stderr)
+        print(f"error: {shown(str(error))}", file=sys.stderr)  # it may name a student's path
         _write_gradescope(args.gradescope, failure_results("grader", f"The grader could not start: {error}"))
         return 2
     replays = args.feedback is not None
     settings = GradeSettings(limits, args.reveal_hidden, secrets, mode, args.unsandboxed, replays)
-    results = grade_class(submissions, cases, settings, args.jobs, args.out)
+    results = grade_class(submissions, cases, settings, args.jobs, args.out, hidden_alone=args.hidden_alone)
     _report(args, results, case_selection(args, cases))
     return 0
 
