@@ -323,7 +323,7 @@ MISTAKES: tuple[Mistake, ...] = (
         "robot_cell_rounded",
         "the raytrace started from the robot's cell rounded, not truncated",
         Step.FREE,
-        "both",
+        "E",
         "        return int(robot[0][0]), int(robot[1][0]), end_x, end_y\n",
         "        start = self.world_to_cell(grid_map, np.array([robot_x + grid_map.get_resolution() / 2]), "
         "np.array([robot_y + grid_map.get_resolution() / 2]))\n"
