@@ -209,14 +209,12 @@ def _memory_row(probe: _Probe) -> CheckRow:
     held = [int(line.split()[1]) for line in _lines(run, "HELD")]
     memory = str((run.isolation or {}).get("memory", ""))
     bounded = not memory.startswith("per process")
-    if held and held[0] > config.RUN_MEMORY_BYTES // 2**20:
-        return CheckRow(
-            "the whole run's memory", False if bounded else None, f"4 processes held {held[0]} MiB; {memory}"
-        )
     what = f"held {held[0]} MiB together" if held else "the run was stopped"
     if not bounded:
-        # Each process is bounded, the run is not: what held here is no guarantee.
+        # Each process is bounded, the run is not: whatever they held here, the row is no guarantee.
         return CheckRow("the whole run's memory", None, f"not guaranteed: 4 processes of 700 MiB {what}; {memory}")
+    if held and held[0] > config.RUN_MEMORY_BYTES // 2**20:
+        return CheckRow("the whole run's memory", False, f"4 processes held {held[0]} MiB; {memory}")
     return CheckRow("the whole run's memory", True, f"4 processes of 700 MiB {what}; {memory}")
 
 
