@@ -20,6 +20,7 @@ Nothing here asserts a time: the tests only check that the bench runs.
 """
 
 __all__ = [
+    "audit_time",
     "bag_overhead",
     "class_fixture",
     "class_throughput",

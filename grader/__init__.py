@@ -8,6 +8,7 @@ truth, apart from the course's points (``grader.noise_grading``).
 """
 
 __all__ = [
+    "audit",
     "batch",
     "captured_output",
     "cgroup",
@@ -32,16 +33,22 @@ __all__ = [
     "protocol",
     "report",
     "results",
+    "run_cpu",
     "run_failure",
     "run_judging",
+    "run_phases",
+    "safe_text",
     "sandbox",
     "sandbox_check",
+    "sandbox_check_channels",
     "sandbox_probes",
     "scan_watch",
     "scoring",
+    "seccomp_filter",
     "submissions",
     "suite",
     "table",
+    "uid_claims",
     "uid_sandbox",
     "verdict",
 ]

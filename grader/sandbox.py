@@ -12,7 +12,8 @@ run is isolated in one of three modes (``grader.jail.SandboxMode``):
     objects and files go with their namespaces.
 ``dedicated-uid``
     Root without namespaces (a Docker-based autograder): the child drops
-    to a fresh unprivileged uid; before grading, ``refuse_readable_secrets``
+    to a fresh unprivileged uid, claimed until the run's clean-up is done
+    so that no other run gets it (``grader.uid_claims``); before grading, ``refuse_readable_secrets``
     refuses to start while a secret path is readable by such a uid; after
     every run, every process of that uid is killed from a process that
     took the uid, and its IPC objects and files are removed
@@ -87,6 +88,7 @@ from .monitor import Monitor, SandboxRun
 from .protocol import Collector
 from .run_cpu import RunCpu
 from .scan_watch import RunWatch
+from .uid_claims import UidClaim, claim_uid, release
 
 __all__ = [
     "PACKAGE_ROOT",
@@ -140,6 +142,7 @@ class StartedChild(NamedTuple):
     # Held open from the jail's start to its clean-up: the kernel reuses a dead namespace's inode number for the
     # next one made, and while this is open the number stays the jail's, so its clean-up never kills another's.
     namespace_fd: int | None = None
+    uid_claim: UidClaim | None = None  # ``uid``'s claim, held until the clean-up is done: no other run gets it
 
 
 _ENVIRONMENT = {
@@ -204,13 +207,15 @@ def _start_jail(read_end: int, write_end: int) -> StartedChild:
         for fd in passed:
             os.close(fd)
     cgroup = None
+    claim: UidClaim | None = None
     try:
         info = _read_info(info_read, process)
         jail_pid = int(info["child-pid"])
         uid = None
         memory = _per_process_memory()
         if as_root:
-            uid = secrets.SystemRandom().randrange(*config.SANDBOX_UID_RANGE)
+            claim = claim_uid()
+            uid = claim.uid
             # The jail's root stays root (so bubblewrap can reach the interpreter); its user is the run's own uid.
             for name in ("uid_map", "gid_map"):
                 Path(f"/proc/{jail_pid}/{name}").write_text(f"0 0 1\n{JAIL_UID} {uid} 1\n")
@@ -221,6 +226,7 @@ def _start_jail(read_end: int, write_end: int) -> StartedChild:
         with contextlib.suppress(OSError):
             process.kill()
         process.wait()
+        release(claim)
         if cgroup is not None:
             cgroup.kill_and_remove()
         os.close(read_end)
@@ -243,6 +249,7 @@ def _start_jail(read_end: int, write_end: int) -> StartedChild:
         JAIL_WORKDIR,
         JAIL_UID if as_root else None,  # without root bubblewrap already runs it as JAIL_UID
         namespace_fd,
+        claim,
     )
 
 
@@ -277,7 +284,8 @@ def _run_cgroup(*pids: int) -> tuple[RunCgroup | None, str]:
 
 def _start_on_host(read_end: int, write_end: int, mode: SandboxMode) -> StartedChild:
     as_root = os.geteuid() == 0
-    uid = secrets.SystemRandom().randrange(*config.SANDBOX_UID_RANGE) if mode is SandboxMode.DEDICATED_UID else None
+    claim = claim_uid() if mode is SandboxMode.DEDICATED_UID else None
+    uid = claim.uid if claim is not None else None
     workdir = tempfile.mkdtemp(prefix="grader-run-")
     try:
         process = subprocess.Popen(
@@ -293,11 +301,12 @@ def _start_on_host(read_end: int, write_end: int, mode: SandboxMode) -> StartedC
     except BaseException:
         os.close(read_end)
         os.rmdir(workdir)
+        release(claim)
         raise
     finally:
         os.close(write_end)
     cgroup, memory = _run_cgroup(process.pid) if as_root else (None, _per_process_memory())
-    return StartedChild(process, read_end, write_end, mode, uid, None, None, cgroup, memory, workdir, uid)
+    return StartedChild(process, read_end, write_end, mode, uid, None, None, cgroup, memory, workdir, uid, None, claim)
 
 
 def start_child(mode: SandboxMode) -> StartedChild:
@@ -346,7 +355,14 @@ def _end(child: StartedChild, final: bool = False) -> None:
 
 
 def _clean_up(child: StartedChild) -> list[str]:
-    """After the child is reaped: remove what the run may have left outside its namespaces."""
+    """After the child is reaped: remove what the run may have left outside its namespaces, then free its uid."""
+    try:
+        return _remove_what_is_left(child)
+    finally:
+        release(child.uid_claim)
+
+
+def _remove_what_is_left(child: StartedChild) -> list[str]:
     left: list[str] = []
     if child.cgroup is not None:
         child.cgroup.kill_and_remove()

@@ -93,7 +93,7 @@ GRADER = [
             "sandbox_probes limits protocol monitor feedback report results suite submissions grading batch verdict "
             "expected gradescope_results child_pool noise_feedback noise_grading noise_score noise_truth run_judging "
             "captured_output difference_pictures run_failure scan_watch table course_cases run_phases run_cpu "
-            "safe_text seccomp_filter sandbox_check_channels"
+            "safe_text seccomp_filter sandbox_check_channels uid_claims"
         ).split()
     ),
     # The audit's command comes along with the grader's; without reference/ it says the audit is the staff's.

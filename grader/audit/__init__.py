@@ -8,4 +8,11 @@ level than they should), ``report`` writes ``audit.md`` and ``audit.json``,
 and ``command`` is the command line.
 """
 
-__all__ = ["catalogue", "command", "findings", "matrix", "report"]
+__all__ = [
+    "catalogue",
+    "command",
+    "errors",
+    "findings",
+    "matrix",
+    "report",
+]
