@@ -113,8 +113,9 @@ _DILATION = (
 _MARK = "        ys, xs = np.nonzero(near & ~obstacles & (cells != self.c_space))\n"
 
 
-def _bounds(new: str) -> str:
-    return _BOUNDS.replace(*new.split(" -> "))
+def _bounds(old: str, new: str) -> str:
+    """The bounds check with its one comparison ``old`` written ``new``."""
+    return _BOUNDS.replace(old, new)
 
 
 MISTAKES: tuple[Mistake, ...] = (
@@ -253,7 +254,7 @@ MISTAKES: tuple[Mistake, ...] = (
         Step.BOUNDS,
         "E",
         _BOUNDS,
-        _bounds("(x < grid_map.get_width()) -> (x <= grid_map.get_width())"),
+        _bounds("(x < grid_map.get_width())", "(x <= grid_map.get_width())"),
     ),
     Mistake(
         "top_edge_inclusive",
@@ -261,7 +262,7 @@ MISTAKES: tuple[Mistake, ...] = (
         Step.BOUNDS,
         "E",
         _BOUNDS,
-        _bounds("(y < grid_map.get_height()) -> (y <= grid_map.get_height())"),
+        _bounds("(y < grid_map.get_height())", "(y <= grid_map.get_height())"),
     ),
     Mistake(
         "left_column_excluded",
@@ -269,7 +270,7 @@ MISTAKES: tuple[Mistake, ...] = (
         Step.BOUNDS,
         "E",
         _BOUNDS,
-        _bounds("(0 <= x) -> (0 < x)"),
+        _bounds("(0 <= x)", "(0 < x)"),
     ),
     Mistake(
         "bottom_row_excluded",
@@ -277,7 +278,7 @@ MISTAKES: tuple[Mistake, ...] = (
         Step.BOUNDS,
         "E",
         _BOUNDS,
-        _bounds("(0 <= y) -> (0 < y)"),
+        _bounds("(0 <= y)", "(0 < y)"),
     ),
     Mistake(
         "last_column_excluded",
@@ -285,7 +286,7 @@ MISTAKES: tuple[Mistake, ...] = (
         Step.BOUNDS,
         "E",
         _BOUNDS,
-        _bounds("(x < grid_map.get_width()) -> (x < grid_map.get_width() - 1)"),
+        _bounds("(x < grid_map.get_width())", "(x < grid_map.get_width() - 1)"),
     ),
     Mistake(
         "last_row_excluded",
@@ -293,7 +294,7 @@ MISTAKES: tuple[Mistake, ...] = (
         Step.BOUNDS,
         "E",
         _BOUNDS,
-        _bounds("(y < grid_map.get_height()) -> (y < grid_map.get_height() - 1)"),
+        _bounds("(y < grid_map.get_height())", "(y < grid_map.get_height() - 1)"),
     ),
     # --- free cells and their order --------------------------------------------------------------------------
     Mistake(

@@ -41,7 +41,6 @@ import json
 import shutil
 import signal
 import sys
-import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -53,14 +52,14 @@ from grader.audit.matrix import Matrix, Outcome, Row, run_matrix
 from grader.audit.report import matrix_lines, write_audit
 from grader.cgroup import available_cores
 from grader.jail import MODE_NAMES
+from grader.suite import count_cases
 from mapping_assignment.atomic_write import write_text_atomically
-from mapping_assignment.case import LOG_NAME, load_case
+from mapping_assignment.case import load_case
 from scripts.case_dirs import build_case_directory
-from scripts.make_testcases import generate_case
 from scripts.procedural import Candidate, EdgeCoverage, Refusal, draw_candidate, edge_coverage
 from scripts.procedural.repeats import PublicRuns, case_poses, load_public_runs
 from scripts.simulate import world_from_json
-from scripts.term_record import RECORD_NAME, TermRecord, record_text
+from scripts.term_record import RECORD_NAME, TermRecord, record_text, write_candidate_case
 
 __all__ = ["TermError", "TermSettings", "build_term", "main", "write_term"]
 
@@ -108,15 +107,13 @@ def _log(message: str) -> None:
     print(message, file=sys.stderr, flush=True)
 
 
-def _checked_case(drawn: Candidate, folder: Path, worlds: Path, public: PublicRuns) -> tuple[int, EdgeCoverage] | str:
+def _checked_case(drawn: Candidate, folder: Path, public: PublicRuns) -> tuple[int, EdgeCoverage] | str:
     """Write the candidate's case into ``folder``; its scans and edge coverage, or why it is refused."""
     world = world_from_json(drawn.world, source=drawn.name)
     repeat = public.world_repeat(world, world.trajectory.points)
     if repeat:
         return repeat
-    world_file = worlds / f"{drawn.name}.json"
-    world_file.write_text(json.dumps(drawn.world, indent=1) + "\n", encoding="utf-8")
-    scans = generate_case(drawn.with_world_file(world_file), folder)
+    scans = write_candidate_case(drawn, folder)
     case = load_case(folder)
     coverage = edge_coverage(case)
     problems = coverage.problems()
@@ -138,53 +135,52 @@ def build_term(settings: TermSettings, folder: Path, audit: Auditor | None = Non
     runs: dict[str, list[Matrix]] = {}
     caught: set[str] = set()
     tried = 0
-    with tempfile.TemporaryDirectory(prefix="new-term-worlds-") as worlds:
-        for index in range(settings.max_candidates):
-            uncaught = [entry for entry in mistakes if entry.name not in caught]
-            if not uncaught and len(kept) >= settings.min_cases:
-                break
-            tried = index + 1
-            drawn = draw_candidate(settings.seed, index, settings.scans)
-            if isinstance(drawn, Refusal):
-                refused.append(drawn)
-                _log(f"candidate {index} ({drawn.name}): refused: {drawn.reason}")
-                continue
-            case_dir = folder / "hidden" / drawn.name
-            checked = _checked_case(drawn, case_dir, Path(worlds), public)
-            if isinstance(checked, str):
-                shutil.rmtree(case_dir, ignore_errors=True)
-                refused.append(Refusal(index, drawn.name, checked))
-                _log(f"candidate {index} ({drawn.name}): refused: {checked}")
-                continue
-            scans, coverage = checked
-            filler = len(kept) < settings.min_cases
-            # Past the minimum only the mistakes still uncaught decide; the rest are graded once it is kept.
-            first = mistakes if filler else uncaught
-            matrices = [grade(case_dir, (control, *first))]
-            catches_new = [row.name for row in matrices[0].rows if row.outcomes[0].lost and row.name not in caught]
-            if not filler and not catches_new:
-                shutil.rmtree(case_dir)
-                refused.append(Refusal(index, drawn.name, "catches no mistake the kept cases miss"))
-                _log(f"candidate {index} ({drawn.name}, {scans} scans): catches nothing new; dropped")
-                continue
-            rest = [entry for entry in mistakes if entry not in first]
-            if rest:
-                matrices.append(grade(case_dir, (control, *rest)))
-            outcomes = {row.name: row.outcomes[0] for matrix in matrices for row in (matrix.control, *matrix.rows)}
-            columns[drawn.name], runs[drawn.name] = outcomes, matrices
-            catches = tuple(entry.name for entry in mistakes if outcomes[entry.name].lost)
-            first_to_catch = tuple(name for name in catches if name not in caught)
-            caught.update(catches)
-            because = (
-                f"it catches {_mistakes(len(first_to_catch))} no earlier case caught"
-                if first_to_catch
-                else f"the course grades at least {settings.min_cases} hidden cases"
-            )
-            kept.append(KeptCase(drawn, scans, coverage, catches, first_to_catch, because))
-            _log(
-                f"candidate {index} ({drawn.name}, {scans} scans): kept, catches {len(catches)} of {len(mistakes)}"
-                f" ({len(first_to_catch)} new); {len(mistakes) - len(caught)} left"
-            )
+    for index in range(settings.max_candidates):
+        uncaught = [entry for entry in mistakes if entry.name not in caught]
+        if not uncaught and len(kept) >= settings.min_cases:
+            break
+        tried = index + 1
+        drawn = draw_candidate(settings.seed, index, settings.scans)
+        if isinstance(drawn, Refusal):
+            refused.append(drawn)
+            _log(f"candidate {index} ({drawn.name}): refused: {drawn.reason}")
+            continue
+        case_dir = folder / "hidden" / drawn.name
+        checked = _checked_case(drawn, case_dir, public)
+        if isinstance(checked, str):
+            shutil.rmtree(case_dir, ignore_errors=True)
+            refused.append(Refusal(index, drawn.name, checked))
+            _log(f"candidate {index} ({drawn.name}): refused: {checked}")
+            continue
+        scans, coverage = checked
+        filler = len(kept) < settings.min_cases
+        # Past the minimum only the mistakes still uncaught decide; the rest are graded once it is kept.
+        first = mistakes if filler else uncaught
+        matrices = [grade(case_dir, (control, *first))]
+        catches_new = [row.name for row in matrices[0].rows if row.outcomes[0].lost and row.name not in caught]
+        if not filler and not catches_new:
+            shutil.rmtree(case_dir)
+            refused.append(Refusal(index, drawn.name, "catches no mistake the kept cases miss"))
+            _log(f"candidate {index} ({drawn.name}, {scans} scans): catches nothing new; dropped")
+            continue
+        rest = [entry for entry in mistakes if entry not in first]
+        if rest:
+            matrices.append(grade(case_dir, (control, *rest)))
+        outcomes = {row.name: row.outcomes[0] for matrix in matrices for row in (matrix.control, *matrix.rows)}
+        columns[drawn.name], runs[drawn.name] = outcomes, matrices
+        catches = tuple(entry.name for entry in mistakes if outcomes[entry.name].lost)
+        first_to_catch = tuple(name for name in catches if name not in caught)
+        caught.update(catches)
+        because = (
+            f"it catches {_mistakes(len(first_to_catch))} no earlier case caught"
+            if first_to_catch
+            else f"the course grades at least {settings.min_cases} hidden cases"
+        )
+        kept.append(KeptCase(drawn, scans, coverage, catches, first_to_catch, because))
+        _log(
+            f"candidate {index} ({drawn.name}, {scans} scans): kept, catches {len(catches)} of {len(mistakes)}"
+            f" ({len(first_to_catch)} new); {len(mistakes) - len(caught)} left"
+        )
     left = [entry.name for entry in mistakes if entry.name not in caught]
     if left or len(kept) < settings.min_cases:
         missing = f"no case catches {', '.join(left)}" if left else f"fewer than {settings.min_cases} cases are fit"
@@ -285,9 +281,7 @@ def write_term(settings: TermSettings, out: Path, audit: Auditor | None = None) 
 
 
 def _count_hidden(testcases: Path) -> int:
-    hidden = testcases / "hidden"
-    found = sum(1 for case in hidden.iterdir() if (case / LOG_NAME).is_file()) if hidden.is_dir() else 0
-    return found or DEFAULT_MIN_CASES
+    return count_cases(testcases / "hidden") or DEFAULT_MIN_CASES
 
 
 def _whole(least: int) -> Callable[[str], int]:

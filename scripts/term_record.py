@@ -27,7 +27,7 @@ from typing import Any, NamedTuple
 from mapping_assignment.atomic_write import write_text_atomically
 from scripts.case_dirs import build_case_directory
 from scripts.make_testcases import TERM_RECORD_NAME, generate_case
-from scripts.procedural import Refusal, draw_candidate
+from scripts.procedural import Candidate, Refusal, draw_candidate
 
 __all__ = [
     "RECORD_NAME",
@@ -39,6 +39,7 @@ __all__ = [
     "read_record",
     "read_record_text",
     "record_text",
+    "write_candidate_case",
 ]
 
 RECORD_NAME = TERM_RECORD_NAME
@@ -102,15 +103,23 @@ def read_record(path: Path) -> TermRecord:
     return read_record_text(text, str(path))
 
 
+def write_candidate_case(drawn: Candidate, directory: Path) -> int:
+    """Write the case of the candidate ``drawn`` into ``directory``; its number of scans.
+
+    Its world goes through a file, as every case's does, for the time it is simulated.
+    """
+    with tempfile.TemporaryDirectory(prefix="term-world-") as worlds:
+        world_file = Path(worlds) / f"{drawn.name}.json"
+        world_file.write_text(json.dumps(drawn.world, indent=1) + "\n", encoding="utf-8")
+        return generate_case(drawn.with_world_file(world_file), directory)
+
+
 def generate_term_case(seed: int, index: int, scans: tuple[int, int], directory: Path) -> int:
     """Write candidate ``index`` of ``seed`` into ``directory``; its scans (``TermRecordError`` if it is refused)."""
     drawn = draw_candidate(seed, index, scans)
     if isinstance(drawn, Refusal):
         raise TermRecordError(f"candidate {index} of seed {seed} is refused by this generator: {drawn.reason}")
-    with tempfile.TemporaryDirectory(prefix="term-world-") as worlds:
-        world_file = Path(worlds) / f"{drawn.name}.json"
-        world_file.write_text(json.dumps(drawn.world, indent=1) + "\n", encoding="utf-8")
-        return generate_case(drawn.with_world_file(world_file), directory)
+    return write_candidate_case(drawn, directory)
 
 
 def installed_record(hidden: Path) -> TermRecord | None:

@@ -24,7 +24,7 @@ from ..limits import Limits
 from ..results import CaseResult, SubmissionResult
 from ..sandbox import PACKAGE_ROOT, refuse_readable_secrets
 from ..submissions import find_submissions
-from ..suite import SuiteError, find_reference_outputs, load_cases, suite_folders
+from ..suite import SuiteError, find_case_paths, find_reference_outputs, load_cases, suite_folders
 from .catalogue import CONTROL, Entry, Level
 from .errors import AuditError
 
@@ -88,10 +88,6 @@ def _outcome(result: CaseResult) -> Outcome:
     )
 
 
-def _is_case_dir(path: Path) -> bool:
-    return path.is_dir() and (path / "case.txt").is_file()
-
-
 def audit_case_paths(paths: Sequence[Path]) -> list[Path]:
     """The case directories ``paths`` name: a case, a suite folder of cases, or a ``testcases/`` of suites.
 
@@ -99,23 +95,19 @@ def audit_case_paths(paths: Sequence[Path]) -> list[Path]:
     level's cases are graded against a truth, not by the E/C rules the
     catalogue is about, and are not audited.
     """
+    course_suites = suite_folders("all", noise=False)
     found: list[Path] = []
     for path in paths:
-        if _is_case_dir(path):
-            found.append(path)
-        elif path.is_dir() and any(_is_case_dir(inner) for inner in path.iterdir()):
-            found.extend(sorted(inner for inner in path.iterdir() if _is_case_dir(inner)))
-        elif path.is_dir() and any((path / suite).is_dir() for suite in suite_folders("all", noise=False)):
-            for suite in suite_folders("all", noise=False):
-                if (path / suite).is_dir():
-                    found.extend(sorted(inner for inner in (path / suite).iterdir() if _is_case_dir(inner)))
-        else:
+        try:
+            if path.is_dir() and any((path / suite).is_dir() for suite in course_suites):
+                found.extend(find_case_paths(None, "all", path, noise=False))
+            else:
+                found.extend(find_case_paths([path], "all", path.parent))
+        except SuiteError as error:
             raise AuditError(
                 f"{path}: neither a case directory (with case.txt), a folder of them, nor a testcases/ folder "
-                "of public/ and hidden/"
-            )
-    if not found:
-        raise AuditError(f"no case in {', '.join(str(path) for path in paths)}")
+                f"of public/ and hidden/ ({error})"
+            ) from None
     return found
 
 
