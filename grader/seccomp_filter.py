@@ -12,9 +12,12 @@ can see, and the run goes on.
 Denied: the kernel keyring (``add_key``, ``request_key`` and, once the
 child has joined its own session keyring, ``keyctl``), ``ptrace``,
 ``process_vm_readv``/``writev``, ``bpf``, ``perf_event_open``,
-``userfaultfd``, ``io_uring_setup``, every way to mount, and a new user
-namespace (``unshare`` or ``clone`` with ``CLONE_NEWUSER``). A call from
-another ABI (32-bit ``int 0x80``, x32) fails whatever it is.
+``userfaultfd``, ``io_uring_setup``, ``inotify`` and ``fanotify`` (the jail
+binds the interpreter's files read-only from the host, and a watch on one
+sees every process on the machine that opens it: a channel between runs
+that run at once), every way to mount, and a new user namespace
+(``unshare`` or ``clone`` with ``CLONE_NEWUSER``). A call from another
+ABI (32-bit ``int 0x80``, x32) fails whatever it is.
 
 ``program(with_keyctl)`` builds it for this machine (x86-64 or arm64;
 None elsewhere). bubblewrap loads the program without ``keyctl``
@@ -52,6 +55,9 @@ _NUMBERS: dict[str, dict[str, int]] = {
         "perf_event_open": 298,
         "userfaultfd": 323,
         "io_uring_setup": 425,
+        "inotify_init": 253,
+        "inotify_init1": 294,
+        "fanotify_init": 300,
         "mount": 165,
         "umount2": 166,
         "pivot_root": 155,
@@ -77,6 +83,8 @@ _NUMBERS: dict[str, dict[str, int]] = {
         "perf_event_open": 241,
         "userfaultfd": 282,
         "io_uring_setup": 425,
+        "inotify_init1": 26,
+        "fanotify_init": 262,
         "mount": 40,
         "umount2": 39,
         "pivot_root": 41,
@@ -128,7 +136,9 @@ def program(with_keyctl: bool) -> bytes | None:
     numbers = _NUMBERS.get(machine)
     if numbers is None:
         return None
-    denied = [numbers[name] for name in _ALWAYS_DENIED] + ([numbers["keyctl"]] if with_keyctl else [])
+    # A call a machine does not have (arm64 has no inotify_init) needs no rule there.
+    denied = [numbers[name] for name in _ALWAYS_DENIED if name in numbers]
+    denied += [numbers["keyctl"]] if with_keyctl else []
     # Instructions with symbolic jump targets ("deny", "nosys", "flags"), resolved below.
     code: list[tuple[int, int | str, int | str, int]] = [
         (_LOAD, 0, 0, _ARCH_AT),

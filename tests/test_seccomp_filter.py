@@ -33,6 +33,8 @@ calls = {
     "mount": (b"none", b"/", b"tmpfs", 0, None),
     "unshare": (0x10000000,),
     "clone3": (None, 0),
+    "inotify_init1": (0,),
+    "fanotify_init": (0, 0),
 }
 for name, arguments in calls.items():
     result = libc.syscall(ctypes.c_long(syscall_number(name)), *arguments)
@@ -63,6 +65,13 @@ def test_every_denied_call_fails_with_eperm_and_the_process_goes_on() -> None:
     assert said["unshare"] == "EPERM"  # a new user namespace
     assert said["clone3"] == "ENOSYS"  # so the C library falls back to clone, whose flags the filter reads
     assert (said["fork"], said["subprocess"]) == (7, 0)
+
+
+@needs_known_machine
+def test_no_watch_on_files_another_process_opens() -> None:
+    # The jail's read-only files are the host's: a watch on one would see every other run that opens it.
+    said = _try("all")
+    assert (said["inotify_init1"], said["fanotify_init"]) == ("EPERM", "EPERM")
 
 
 @needs_known_machine
