@@ -41,19 +41,19 @@ run: $(INSTALLED)
 
 # Students: grade mapping_assignment/mapping.py (or MAPPING=...) on the public cases, or on CASE=... alone.
 test: $(INSTALLED)
-	$(PY) -m grader grade $(MAPPING) $(if $(filter command line environment,$(origin CASE)),--cases $(CASE),--suite public)
+	$(PY) -m mapkit.grader grade $(MAPPING) $(if $(filter command line environment,$(origin CASE)),--cases $(CASE),--suite public)
 
 # Staff: grade one submission or a class on every case, by the course's rule: the CPU limit of the whole
 # case, with no limit on one scan (make test stops a scan after a few seconds and says where its code was).
 grade: $(INSTALLED)
 	@if [ -z "$(SUB)" ]; then echo "make grade: give SUB=path/to/submission(s)"; exit 2; fi
-	$(PY) -m grader grade $(SUB) --suite all --scan-limit 0 $(GRADE_FLAGS)
+	$(PY) -m mapkit.grader grade $(SUB) --suite all --scan-limit 0 $(GRADE_FLAGS)
 
 # Staff: grade the catalogue of known mistakes on the cases (AUDIT_FLAGS="--cases DIR ..." for another set);
 # audit/audit.md holds the matrix. Exit 1 when a mistake gets through.
 AUDIT_FLAGS ?=
 audit: $(INSTALLED)
-	$(PY) -m grader audit $(AUDIT_FLAGS)
+	$(PY) -m mapkit.grader audit $(AUDIT_FLAGS)
 
 # Regenerate testcases/ from the simulator and the reference (byte-identical on rerun).
 testcases: $(INSTALLED)
@@ -84,15 +84,15 @@ case: $(INSTALLED)
 # dist/mapping_assignment_kit_raytrace_stub.zip; HINTS=full: _full_hints before .zip). No reference, no hidden
 # case, and with RAYTRACE=stub no function that works as a raytrace.
 student-kit: $(INSTALLED)
-	$(PY) -m student_kit.build --raytrace $(RAYTRACE) --hints $(HINTS)
+	$(PY) -m mapkit.student_kit.build --raytrace $(RAYTRACE) --hints $(HINTS)
 
 # The Gradescope autograder: setup.sh, run_autograder, grader, kit, cases; no reference solution.
 gradescope: $(INSTALLED)
-	$(PY) -m gradescope.build --out dist/gradescope_autograder.zip
+	$(PY) -m mapkit.gradescope.build --out dist/gradescope_autograder.zip
 
 # The Kattis problem package dist/kattis/mapping/ (and dist/kattis/languages.yaml, to check it here).
 kattis: $(INSTALLED)
-	$(PY) -m kattis.build --out dist/kattis/mapping
+	$(PY) -m mapkit.kattis.build --out dist/kattis/mapping
 
 # Check it with problemtools' verifyproblem, every submission (a few minutes); add "statement" where LaTeX is installed.
 kattis-check: kattis

@@ -4,13 +4,13 @@ Each measure has its module; ``bench.run`` runs them all, side by side where
 two implementations are compared, and writes one table of medians:
 
 * ``reference_speed``: the readable reference through the runner against the
-  vectorized reference (``reference.fast``) on a course stage;
+  vectorized reference (``mapkit.reference.fast``) on a course stage;
 * ``parse_speed``: the course's way of splitting a log value by value against
-  ``mapping_assignment.course_log.parse_log_text``;
+  ``mapkit.core.course_log.parse_log_text``;
 * ``grader_overhead``: grading the readable reference on the four official
   stages, against the time spent inside its ``update_map``/``inflate_map``;
 * ``class_throughput``: a generated class of 100 fast submissions
-  (``class_fixture``, ``reference/vectorized_mapping.py``) graded with ``--jobs 2``,
+  (``class_fixture``, ``mapkit/reference/vectorized_mapping.py``) graded with ``--jobs 2``,
   in the bubblewrap jail, its first half unsandboxed too (``sandbox_modes``),
   the modes taking turns;
 * ``sandbox_startup``: one whole sandboxed run of a submission that does

@@ -1,4 +1,4 @@
-"""How long ``python -m grader audit`` takes on the shipped cases: the whole process, as staff wait for it.
+"""How long ``python -m mapkit.grader audit`` takes on the shipped cases: the whole process, as staff wait for it.
 
 One run (the audit grades every mistake on every case, a few minutes): the
 figure is its wall time from before the interpreter starts to its exit,
@@ -39,7 +39,7 @@ class AuditTime(NamedTuple):
 def measure_audit_time(testcases: Path, scratch: Path, quick: bool) -> AuditTime:
     """Run the audit of ``testcases`` (quick: three mistakes on one case) once, in a fresh interpreter."""
     out = scratch / "audit"
-    command = [sys.executable, "-m", "grader", "audit", "--out", str(out), "--jobs", "2"]
+    command = [sys.executable, "-m", "mapkit.grader", "audit", "--out", str(out), "--jobs", "2"]
     if quick:
         command += ["--cases", str(testcases / QUICK_CASE), "--mistakes", *QUICK_MISTAKES]
     else:

@@ -1,9 +1,9 @@
 """A class of distinct fast submissions for the class benchmark: mostly correct, some buggy, a few crashing.
 
-Every student's ``mapping.py`` is ``reference/vectorized_mapping.py`` with a
+Every student's ``mapping.py`` is ``mapkit/reference/vectorized_mapping.py`` with a
 first line naming the student (so no two files are alike and no rerun cache
 could skip one) and, for some, one typical bug: five mistakes of the
-catalogue (``reference.catalogue``) and two crashes of the fixture's own,
+catalogue (``mapkit.reference.catalogue``) and two crashes of the fixture's own,
 each one exact snippet replaced. The pattern repeats every 25 students: 19
 correct, one of each of the five bugs, and one crash (the two kinds of crash
 take turns), so a class of 100 has 76 correct, 4 of each bug and 2 of each
@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import NamedTuple
 
-from reference.catalogue import BASE, by_name
+from mapkit.reference.catalogue import BASE, by_name
 
 __all__ = [
     "CORRECT",

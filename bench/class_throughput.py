@@ -1,7 +1,7 @@
 """A class: a generated class of fast submissions graded on every case with ``--jobs N``, jail against baseline.
 
 The class is ``bench.class_fixture``'s: distinct files, mostly correct, some
-with a typical bug, a few crashing. It is graded through ``python -m grader
+with a typical bug, a few crashing. It is graded through ``python -m mapkit.grader
 grade STUDENTS --suite all --jobs N --sandbox MODE`` in consecutive parts,
 each a grader process: every part in the bubblewrap jail, and the first
 parts also unsandboxed, the baseline (``bench.sandbox_modes``), so the jail
@@ -24,7 +24,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NamedTuple, TypeVar
 
-from grader.jail import SandboxMode
+from mapkit.grader.sandbox.jail import SandboxMode
 
 from .class_fixture import ClassMember, write_class
 from .grader_process import GraderProcess, GraderProcessError, run_grader

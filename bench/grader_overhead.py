@@ -1,7 +1,7 @@
 """Grader overhead: the wall time of grading the readable reference on the four official stages,
 against the time spent inside its own ``update_map`` and ``inflate_map``.
 
-The reference is graded as any submission is, through ``python -m grader
+The reference is graded as any submission is, through ``python -m mapkit.grader
 grade`` with ``--jobs 1`` (one run at a time, so the wall time is the sum of
 the work and no run hides behind another), wrapped by
 ``timed_submission.py``, which adds up the seconds spent in each call and
@@ -23,7 +23,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import NamedTuple
 
-from grader.jail import SandboxMode
+from mapkit.grader.sandbox.jail import SandboxMode
 
 from .grader_process import GraderProcessError, run_grader
 from .reference_speed import READABLE_REFERENCE

@@ -1,4 +1,4 @@
-"""Run ``python -m grader grade ...`` in a fresh interpreter, timed, and read back what it wrote.
+"""Run ``python -m mapkit.grader grade ...`` in a fresh interpreter, timed, and read back what it wrote.
 
 The wall time runs from before the interpreter starts to after it exits, so
 it holds everything a member of staff waits for: start-up, reading the

@@ -12,9 +12,9 @@ import shutil
 from pathlib import Path
 from typing import NamedTuple
 
-from grader.expected import write_expected
-from mapping_assignment.case import load_case
-from reference.outputs import compute_expected
+from mapkit.core.case import load_case
+from mapkit.core.expected import write_expected
+from mapkit.reference.outputs import compute_expected
 
 __all__ = [
     "OFFICIAL",
@@ -35,7 +35,7 @@ QUICK_SCANS = 12
 QUICK_PARSE_LINES = 4 * QUICK_SCANS
 # The start-up case: so few scans that a run is the sandbox's fixed cost, on the course's map.
 STARTUP_SCANS = 2
-# The files of a case directory (see mapping_assignment.case).
+# The files of a case directory (see mapkit.core.case).
 LOG_NAME, PARAMS_NAME, DESCRIPTION_NAME = "case.txt", "case.json", "description.txt"
 _STAGE_NAMES = tuple(f"stage_{number}.txt" for number in (1, 2, 3, 4))
 # Fallbacks when the course's data is absent: cases of the kit on the course's map.

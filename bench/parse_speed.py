@@ -21,7 +21,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from mapping_assignment.course_log import ScanRecord, parse_log_text
+from mapkit.core.course_log import ScanRecord, parse_log_text
 
 from .timing import Timing, time_alternating
 

@@ -1,10 +1,10 @@
 """The readable reference through the runner against the vectorized reference, on one case.
 
 Both sides do the whole job of making a case's expected maps: every scan
-and the inflation. The readable side is ``reference/mapping.py`` run
+and the inflation. The readable side is ``mapkit/reference/mapping.py`` run
 by ``mapping_assignment.runner.run_case`` in this process (message building
 included, as when it made the expected maps); the vectorized side is
-``reference.fast.build_reference_maps`` on the parsed records. The
+``mapkit.reference.fast.build_reference_maps`` on the parsed records. The
 log is parsed once, outside the timings. Each round runs the readable side
 once and the vectorized side several times; the C map, the inflated map and
 every scan's rectangle of the readable run are then compared with the
@@ -18,17 +18,17 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from mapping_assignment.case import Case, load_case
+from mapkit.core.case import Case, load_case
+from mapkit.reference.fast import ReferenceMaps, build_reference_maps
 from mapping_assignment.runner import run_case
 from mapping_assignment.submission import load_submission, make_mapping
-from reference.fast import ReferenceMaps, build_reference_maps
 
 from .inputs import REPO
 from .timing import Timing, time_pair
 
 __all__ = ["READABLE_REFERENCE", "ReadableRun", "ReferenceSpeed", "measure_reference_speed", "run_readable"]
 
-READABLE_REFERENCE = REPO / "reference" / "mapping.py"
+READABLE_REFERENCE = REPO / "mapkit" / "reference" / "mapping.py"
 
 
 class ReadableRun(NamedTuple):

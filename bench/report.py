@@ -74,7 +74,7 @@ def table_rows(results: BenchResults) -> list[Row]:
             "",
         ),
         (
-            "vectorized reference (`reference/fast.py`), same case",
+            "vectorized reference (`mapkit/reference/fast.py`), same case",
             _seconds(reference.vectorized.median),
             str(reference.vectorized.count),
             "≤ 0.25 s",
@@ -190,7 +190,7 @@ def audit_row(audit: AuditTime, quick: bool) -> Row:
     """The audit's wall time: every mistake of the catalogue graded on every case, in one process."""
     verdict = "passed" if audit.passed else "failed"
     return (
-        f"`python -m grader audit`: {audit.mistakes} mistakes (and the control) x {audit.cases} cases, "
+        f"`python -m mapkit.grader audit`: {audit.mistakes} mistakes (and the control) x {audit.cases} cases, "
         f"`--jobs 2`, {audit.sandbox}; the set {verdict}",
         _seconds(audit.wall_s),
         "1",
@@ -323,7 +323,7 @@ def _overhead_notes(overhead: GraderOverhead | None) -> list[str]:
     total, inside, sandbox = (overhead.median(name) for name in ("total_s", "inside_s", "sandbox_s"))
     verdicts = sorted({verdict for run in overhead.runs for verdict in run.verdicts})
     return [
-        "- **Grader overhead**: `python -m grader grade` on the readable reference, wrapped by",
+        "- **Grader overhead**: `python -m mapkit.grader grade` on the readable reference, wrapped by",
         "  `bench/timed_submission.py` (it adds up `perf_counter()` around each `update_map` and `inflate_map`",
         "  call and prints the sums, which the grader keeps as the run's output), with `--cases` the four stages,",
         f"  `{' '.join(grade_options(overhead.mode))}` and `--jobs 1`, so one run at a time and the wall time",
@@ -357,11 +357,12 @@ def _class_notes(comparison: ClassComparison) -> list[str]:
     students = f"{part} student" + ("" if part == 1 else "s")
     lines = [
         f"- **A class**: {klass.students} submissions written by `bench/class_fixture.py` from",
-        "  `reference/vectorized_mapping.py`, a course-API solution vectorized with numpy that keeps its own array",
+        "  `mapkit/reference/vectorized_mapping.py`, a course-API solution vectorized with numpy that keeps its own"
+        " array",
         "  copy of the map and writes only the changed cells through `grid_map[x, y]`; its maps are the reference's",
         "  bit for bit. Each file starts with its own student line, so all are distinct (no rerun cache is used",
         "  either: no `--out`).",
-        f"  Graded with `python -m grader grade STUDENTS --suite all --jobs {klass.jobs} --sandbox MODE` on the",
+        f"  Graded with `python -m mapkit.grader grade STUDENTS --suite all --jobs {klass.jobs} --sandbox MODE` on the",
         f"  {klass.cases} cases of `testcases/`, in {klass.parts} consecutive parts of about {students}, one",
         "  grader process per part (so a figure's wall time is the sum over its processes, each of which pays the",
         "  grader's start and a last run with one job idle; its peaks are the largest of its processes').",
@@ -418,7 +419,8 @@ def _variant_table(klass: ClassThroughput) -> list[str]:
 def _startup_notes(startup: SandboxStartup) -> list[str]:
     baseline, jail = startup.baseline, startup.jail
     lines = [
-        "- **Start-up per run**: `grader.sandbox.run_in_sandbox` called with no child started ahead, in this",
+        "- **Start-up per run**: `mapkit.grader.sandbox.run.run_in_sandbox` called with no child started ahead,"
+        " in this",
         "  process, timed from its call to its return: `start_child` (the interpreter, numpy and the kit, in the",
         "  jail or on the host), the settings on stdin, the child's `hello`, one frame per scan, `done` with the",
         "  inflated map, and the teardown (the child killed and reaped, its cgroup and files removed). The",
@@ -487,9 +489,9 @@ def results_markdown(results: BenchResults) -> str:
         "",
         "- Medians of wall-clock times; each pair is measured in the same run, its two sides alternating round",
         "  by round, and a speed-up is the ratio of the two medians.",
-        "- **Vectorized reference**: `reference/mapping.py` run by `mapping_assignment.runner.run_case` in",
+        "- **Vectorized reference**: `mapkit/reference/mapping.py` run by `mapping_assignment.runner.run_case` in",
         "  this process (every scan's messages and `update_map`, then `inflate_map`) against",
-        "  `reference.fast.build_reference_maps` on the same parsed records (parsing is in neither).",
+        "  `mapkit.reference.fast.build_reference_maps` on the same parsed records (parsing is in neither).",
         f"  Each round runs the readable one once and the vectorized one {repeats} times.",
         "  Bit-identical means the C map, the inflated map and every scan's update rectangle of the readable run",
         "  equal the vectorized result (the E-level map is checked by `tests/test_fast_reference.py`).",
@@ -508,8 +510,10 @@ def results_markdown(results: BenchResults) -> str:
         *_overhead_notes(results.overhead),
         *_class_notes(results.class_throughput),
         *_startup_notes(results.startup),
-        "- **The audit**: `python -m grader audit --cases testcases --jobs 2` in a fresh interpreter, from before it",
-        "  starts to its exit: every mistake of `reference/catalogue.py` and the unchanged base solution graded on",
+        "- **The audit**: `python -m mapkit.grader audit --cases testcases --jobs 2` in a fresh interpreter, from"
+        " before it",
+        "  starts to its exit: every mistake of `mapkit/reference/catalogue.py` and the unchanged base solution"
+        " graded on",
         "  every public and hidden case through the sandbox, then `audit.md` and `audit.json` written. One run.",
         "",
         "Regenerate with `make bench` (or `.venv/bin/python -m bench.run`); `--quick` runs the same code on tiny",

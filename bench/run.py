@@ -17,7 +17,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import NamedTuple
 
-from mapping_assignment.atomic_write import write_text_atomically
+from mapkit.core.atomic_write import write_text_atomically
 
 from .audit_time import AuditTimeError, measure_audit_time
 from .bag_overhead import BagOverheadError, measure_bag_overhead

@@ -15,8 +15,8 @@ import resource
 import sys
 from pathlib import Path
 
-from grader.cli import main as grader_main
-from mapping_assignment.atomic_write import write_text_atomically
+from mapkit.core.atomic_write import write_text_atomically
+from mapkit.grader.cli import main as grader_main
 
 __all__ = ["main", "usage_record"]
 

@@ -11,8 +11,8 @@ from __future__ import annotations
 import shutil
 import subprocess
 
-from grader.jail import SandboxMode, choose_mode
-from grader.sandbox import PACKAGE_ROOT
+from mapkit.grader.sandbox.jail import SandboxMode, choose_mode
+from mapkit.grader.sandbox.run import PACKAGE_ROOT
 
 __all__ = ["BASELINE", "JAIL", "bubblewrap_problem", "bubblewrap_version", "grade_options", "mode_label"]
 
@@ -42,7 +42,7 @@ def bubblewrap_version() -> str:
 
 
 def grade_options(mode: SandboxMode) -> list[str]:
-    """The ``python -m grader grade`` options that make every run of a class use ``mode``.
+    """The ``python -m mapkit.grader grade`` options that make every run of a class use ``mode``.
 
     >>> grade_options(BASELINE)
     ['--sandbox', 'unsandboxed', '--unsandboxed']

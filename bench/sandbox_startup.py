@@ -1,6 +1,6 @@
 """Start-up per run: one whole sandboxed run of a submission that does nothing, jail against no sandbox.
 
-A run is ``grader.sandbox.run_in_sandbox`` with no child started ahead, as
+A run is ``mapkit.grader.sandbox.run.run_in_sandbox`` with no child started ahead, as
 the grader's first run of a class makes it: ``start_child`` (the interpreter,
 numpy and the kit, in the jail or on the host), the settings on stdin, the
 child's ``hello``, one frame per scan, ``done`` with the inflated map, and the
@@ -19,12 +19,12 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import NamedTuple
 
-from grader.jail import SandboxMode
-from grader.monitor import RunStatus
-from grader.sandbox import Limits, SubmissionFiles, run_in_sandbox
-from grader.submissions import find_submissions
-from mapping_assignment.case import Case, load_case
-from mapping_assignment.run_facts import ScanFrame
+from mapkit.core.case import Case, load_case
+from mapkit.core.run_facts import ScanFrame
+from mapkit.grader.sandbox.jail import SandboxMode
+from mapkit.grader.sandbox.monitor import RunStatus
+from mapkit.grader.sandbox.run import Limits, SubmissionFiles, run_in_sandbox
+from mapkit.grader.submissions import find_submissions
 
 from .sandbox_modes import BASELINE, JAIL, bubblewrap_version
 from .timing import Timing, time_alternating

@@ -6,28 +6,20 @@ run scan by scan (``replay``).
 """
 
 __all__ = [
-    "atomic_write",
     "bag_errors",
-    "case",
-    "cells",
     "course_imports",
-    "course_log",
     "first_difference",
     "grid_map",
     "local",
     "messages",
     "nav2_map",
-    "render",
     "replay",
     "ros_bag",
     "ros_cells",
     "ros_outputs",
     "run_bag",
     "run_command",
-    "run_facts",
     "runner",
-    "scan_changes",
     "scan_geometry",
-    "scan_report",
     "submission",
 ]

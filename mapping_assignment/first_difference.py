@@ -1,14 +1,14 @@
 """Where a run first parts from the reference's: the scan, the cell, and the beam behind it.
 
 ``compare_runs`` follows both maps scan by scan from their changes
-(``mapping_assignment.scan_changes``) and counts the cells where they
+(``mapkit.core.scan_changes``) and counts the cells where they
 differ after each scan; the first scan where any does gives the first
 difference, at its first differing cell in row-major order (lowest y,
 then lowest x). ``difference_text`` says it in one sentence, naming the
 beam of that scan that ends in the cell or passes through it
 (``mapping_assignment.scan_geometry``).
 
->>> from mapping_assignment.scan_changes import ScanChanges
+>>> from mapkit.core.scan_changes import ScanChanges
 >>> reference = ScanChanges(3, 1, np.array([0, 1, 2]), np.array([0, 1]), np.array([0, -2], np.int8))
 >>> mine = ScanChanges(3, 1, np.array([0, 1, 1]), np.array([0]), np.array([0], np.int8))
 >>> comparison = compare_runs(reference, mine)
@@ -27,8 +27,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .cells import CELL_NAMES as VALUE_NAMES
-from .scan_changes import ScanChanges
+from mapkit.core.cells import CELL_NAMES as VALUE_NAMES
+from mapkit.core.scan_changes import ScanChanges
+
 from .scan_geometry import BeamAtCell
 
 __all__ = ["CellDifference", "RunComparison", "beam_text", "compare_runs", "difference_text", "value_name"]

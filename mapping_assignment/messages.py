@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from .course_log import ScanRecord
+from mapkit.core.course_log import ScanRecord
+
 from .local.geometry_msgs import Point, Pose, PoseStamped, Quaternion
 from .local.sensor_msgs import LaserScan
 from .local.std_msgs import Header, Time

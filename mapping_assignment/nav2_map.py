@@ -48,7 +48,8 @@ from typing import Literal, NamedTuple, get_args
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
-from .atomic_write import write_bytes_atomically, write_text_atomically
+from mapkit.core.atomic_write import write_bytes_atomically, write_text_atomically
+
 from .ros_cells import ROS_FREE, ROS_OCCUPIED, ROS_UNKNOWN, to_ros_values
 
 __all__ = [

@@ -10,11 +10,11 @@ page needs no server, network or library: open it in any browser, and
 
 Inside the page, arrays are base64 of little-endian bytes; a map's changes
 use the layout of ``expected/scan_changes.json`` (see
-``mapping_assignment.scan_changes``) without the zlib step, so the page
+``mapkit.core.scan_changes``) without the zlib step, so the page
 decodes them without any library.
 
 ``ReplayRecorder`` is the runner's ``on_scan`` that records a run; the
-grader records its runs from the frames it checks (``grader.scoring``) and
+grader records its runs from the frames it checks (``mapkit.grader.judge.scoring``) and
 adds why each invalid update is invalid, which the runner does not check.
 """
 
@@ -29,14 +29,22 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .atomic_write import write_text_atomically
-from .case import Case, MapParams
-from .cells import CELL_COLOURS as COLOURS
-from .cells import CELL_NAMES as VALUE_NAMES
-from .cells import OTHER_COLOUR
+from mapkit.core.atomic_write import write_text_atomically
+from mapkit.core.case import Case, MapParams
+from mapkit.core.cells import CELL_COLOURS as COLOURS
+from mapkit.core.cells import CELL_NAMES as VALUE_NAMES
+from mapkit.core.cells import OTHER_COLOUR
+from mapkit.core.scan_changes import (
+    CHANGES_NAME,
+    ChangeRecorder,
+    ReferenceChanges,
+    ScanChanges,
+    encode_varints,
+    read_changes,
+)
+
 from .first_difference import compare_runs, difference_text
 from .grid_map import GridMap
-from .scan_changes import CHANGES_NAME, ChangeRecorder, ReferenceChanges, ScanChanges, encode_varints, read_changes
 from .scan_geometry import beam_at_cell, scan_geometry
 
 __all__ = [

@@ -25,8 +25,9 @@ from typing import Any, Literal, NamedTuple
 
 import numpy as np
 
+from mapkit.core.course_log import SCAN_VALUE_FIELDS
+
 from .bag_errors import BagError, BagProblem
-from .course_log import SCAN_VALUE_FIELDS
 
 __all__ = [
     "LASER_SCAN",

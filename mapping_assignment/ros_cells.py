@@ -17,7 +17,7 @@ from typing import Literal, get_args
 
 import numpy as np
 
-from .cells import C_SPACE, FREE, OCCUPIED, UNKNOWN
+from mapkit.core.cells import C_SPACE, FREE, OCCUPIED, UNKNOWN
 
 __all__ = [
     "CELL_VALUES",

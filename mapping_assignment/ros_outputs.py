@@ -26,8 +26,9 @@ from typing import Any
 
 import numpy as np
 
+from mapkit.core.case import Case
+
 from .bag_errors import BagError
-from .case import Case
 from .nav2_map import INFLATED_SUFFIX, save_run_maps
 from .ros_bag import Storage, check_bag_path, rosbags_problem
 from .ros_cells import CELL_VALUES

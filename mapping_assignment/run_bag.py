@@ -38,7 +38,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .case import Case
+from mapkit.core.case import Case
+
 from .grid_map import GridMap
 from .ros_bag import (
     LASER_SCAN,

@@ -20,10 +20,11 @@ import time
 from pathlib import Path
 from typing import Any, TextIO
 
-from .case import CaseError, find_case, load_case
-from .course_log import LogFormatError
+from mapkit.core.case import CaseError, find_case, load_case
+from mapkit.core.course_log import LogFormatError
+from mapkit.core.render import write_map_png
+
 from .grid_map import GridMap
-from .render import write_map_png
 from .replay import REPLAY_NAME, ReplayRecorder, write_replay
 from .ros_outputs import RosOutputError, RosOutputs, add_ros_options
 from .runner import grid_cells, run_case

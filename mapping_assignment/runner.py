@@ -15,7 +15,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, NamedTuple
 
-from .case import Case, MapParams
+from mapkit.core.case import Case, MapParams
+
 from .grid_map import GridMap
 from .messages import pose_message, scan_message
 from .submission import SubmissionError, student_traceback

@@ -8,7 +8,7 @@ map's resolution); ``used`` says whether the course's mapping uses it
 numpy's, not the reference's exact sequence of operations: a beam ending
 within a rounding error of a cell's edge may be placed in its neighbour.
 
->>> from mapping_assignment import case, course_log
+>>> from mapkit.core import case, course_log
 >>> pose = "3, 9, odom, 2.0, 1.0, 0, 0, 0, 0, 1"
 >>> beams = "4, 11, laser, 0, 6.28, 1.5707963, 0, 0, 0.1, 3.5, [2.0 nan 0.05 0.5]"
 >>> records = course_log.parse_log_text(f"{pose}; {beams}")
@@ -29,8 +29,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .case import MapParams
-from .course_log import ScanRecord
+from mapkit.core.case import MapParams
+from mapkit.core.course_log import ScanRecord
 
 __all__ = ["NEAR_CELLS", "BeamAtCell", "ScanGeometry", "beam_at_cell", "scan_geometry"]
 

@@ -25,8 +25,8 @@ from typing import Any
 
 import numpy as np
 
-from .grid_map import GridMap
-from .run_facts import encode_scan
+from mapkit.core.run_facts import encode_scan
+from mapping_assignment.grid_map import GridMap
 
 __all__ = ["ScanReporter", "WrongMapError", "read_inflated", "read_update", "update_facts"]
 

@@ -23,7 +23,8 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
-from .cells import MAPPING_ARGUMENTS
+from mapkit.core.cells import MAPPING_ARGUMENTS
+
 from .course_imports import install_course_modules
 
 __all__ = [

@@ -38,8 +38,8 @@ from rosbags.rosbag2 import ReaderError as Ros2ReaderError
 from rosbags.serde import SerdeError
 from rosbags.typesys import TypesysError
 
+from mapkit.core.course_log import SCAN_VALUE_FIELDS, ScanRecord, write_log
 from mapping_assignment.bag_errors import BagError, BagProblem
-from mapping_assignment.course_log import SCAN_VALUE_FIELDS, ScanRecord, write_log
 from scripts.bag_writer import LASER_SCAN, ODOMETRY, ros2_typestore
 from scripts.recording import MAX_PAIRING_GAP_NS, OdomSample, Recording, ScanSample, pair_scans
 

@@ -17,7 +17,7 @@ import os
 from pathlib import Path
 from typing import NamedTuple
 
-from mapping_assignment.course_log import SCAN_VALUE_FIELDS
+from mapkit.core.course_log import SCAN_VALUE_FIELDS
 from mapping_assignment.ros_bag import (
     LASER_SCAN,
     ODOMETRY,

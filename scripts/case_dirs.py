@@ -8,7 +8,7 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
-from mapping_assignment.case import COURSE_PARAMS, MapParams
+from mapkit.core.case import COURSE_PARAMS, MapParams
 
 __all__ = ["build_case_directory", "params_json"]
 

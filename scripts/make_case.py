@@ -27,7 +27,7 @@ import re
 import sys
 from pathlib import Path
 
-from mapping_assignment.case import COURSE_PARAMS, MapParams
+from mapkit.core.case import COURSE_PARAMS, MapParams
 from scripts.case_dirs import build_case_directory
 from scripts.make_testcases import CaseSpec, generate_case
 from scripts.simulate import (

@@ -5,9 +5,9 @@ cases. Each case is a directory ``<out>/<suite>/<name>/`` (suites
 ``noise_public`` and ``noise_hidden``) holding, as every case does, the
 noisy run's course log (``case.txt``), ``case.json``, ``description.txt``
 and in ``expected/`` the exact reference's outputs on the noisy log
-(``grader.expected``); and beside them in ``expected/`` the truth, the
+(``mapkit.core.expected``); and beside them in ``expected/`` the truth, the
 movers' cells and the scores of the naive, counting and one-hit solutions
-(``grader.noise_truth``).
+(``mapkit.grader.levels.noise_truth``).
 
 The twin (the same trajectory in the static world with a noise-free laser,
 ``scripts.simulate.simulate_twin``) is not kept: ``twin_log`` remakes it
@@ -24,14 +24,14 @@ from typing import Literal, NamedTuple
 
 import numpy as np
 
-from grader.expected import write_expected
-from grader.noise_score import score_noisy_map
-from grader.noise_truth import NoiseBands, write_noise_truth
-from mapping_assignment.atomic_write import write_text_atomically
-from mapping_assignment.case import COURSE_PARAMS, DESCRIPTION_NAME, LOG_NAME, PARAMS_NAME, Case, MapParams, load_case
-from mapping_assignment.course_log import ScanRecord, format_record, parse_log_text, write_log
-from reference.counting import ONE_HIT_RULE, classify, count_beams
-from reference.outputs import compute_expected
+from mapkit.core.atomic_write import write_text_atomically
+from mapkit.core.case import COURSE_PARAMS, DESCRIPTION_NAME, LOG_NAME, PARAMS_NAME, Case, MapParams, load_case
+from mapkit.core.course_log import ScanRecord, format_record, parse_log_text, write_log
+from mapkit.core.expected import write_expected
+from mapkit.grader.levels.noise_score import score_noisy_map
+from mapkit.grader.levels.noise_truth import NoiseBands, write_noise_truth
+from mapkit.reference.counting import ONE_HIT_RULE, classify, count_beams
+from mapkit.reference.outputs import compute_expected
 from scripts.recording import pair_scans
 from scripts.simulate import DEFAULT_START_NS, ScanConfig, load_world, simulate_twin
 from scripts.simulate.movers import footprint_cells

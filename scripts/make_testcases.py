@@ -31,13 +31,13 @@ from typing import Literal, NamedTuple
 
 import numpy as np
 
-from grader.expected import write_expected
-from mapping_assignment.atomic_write import write_text_atomically
-from mapping_assignment.case import COURSE_PARAMS, DESCRIPTION_NAME, LOG_NAME, PARAMS_NAME, MapParams, load_case
-from mapping_assignment.course_log import write_log
-from mapping_assignment.render import read_map_png
-from mapping_assignment.scan_changes import CHANGES_NAME, ChangesError, read_changes
-from reference.outputs import compute_expected
+from mapkit.core.atomic_write import write_text_atomically
+from mapkit.core.case import COURSE_PARAMS, DESCRIPTION_NAME, LOG_NAME, PARAMS_NAME, MapParams, load_case
+from mapkit.core.course_log import write_log
+from mapkit.core.expected import write_expected
+from mapkit.core.render import read_map_png
+from mapkit.core.scan_changes import CHANGES_NAME, ChangesError, read_changes
+from mapkit.reference.outputs import compute_expected
 from scripts.recording import Recording, ScanSample, pair_scans
 from scripts.reference_changes import reference_changes
 from scripts.simulate import ScanConfig, WaypointPath, load_world, simulate

@@ -9,7 +9,7 @@ size, origin and radius, a full-turn, half-turn, odd-beam or rear laser
 with odd readings, and a run that leaves the map. A candidate that repeats
 a public case's world, waypoints or poses, whose beams miss an edge of the
 map or whose robot never leaves it is refused. Each one that is kept is
-graded by the audit (``grader.audit``) on its own: while the set holds
+graded by the audit (``mapkit.grader.audit``) on its own: while the set holds
 fewer than ``--min-cases`` cases (default: as many as ``testcases/hidden``
 holds) every candidate is kept; after that only one that catches a mistake
 no kept case catches. It stops when the kept cases catch every mistake and
@@ -45,16 +45,16 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NamedTuple
 
-from grader.audit.catalogue import Entry, load_entries
-from grader.audit.errors import AuditError
-from grader.audit.findings import Findings, find_findings
-from grader.audit.matrix import Matrix, Outcome, Row, run_matrix
-from grader.audit.report import matrix_lines, write_audit
-from grader.cgroup import available_cores
-from grader.jail import MODE_NAMES
-from grader.suite import count_cases
-from mapping_assignment.atomic_write import write_text_atomically
-from mapping_assignment.case import load_case
+from mapkit.core.atomic_write import write_text_atomically
+from mapkit.core.case import load_case
+from mapkit.grader.audit.catalogue import Entry, load_entries
+from mapkit.grader.audit.errors import AuditError
+from mapkit.grader.audit.findings import Findings, find_findings
+from mapkit.grader.audit.matrix import Matrix, Outcome, Row, run_matrix
+from mapkit.grader.audit.report import matrix_lines, write_audit
+from mapkit.grader.sandbox.cgroup import available_cores
+from mapkit.grader.sandbox.jail import MODE_NAMES
+from mapkit.grader.suite import count_cases
 from scripts.case_dirs import build_case_directory
 from scripts.procedural import Candidate, EdgeCoverage, Refusal, draw_candidate, edge_coverage
 from scripts.procedural.repeats import PublicRuns, case_poses, load_public_runs

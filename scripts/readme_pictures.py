@@ -3,7 +3,7 @@
 ``docs/noise_naive_vs_counting.png`` shows, side by side and two pixels a
 cell, three maps of the public noisy case ``person_in_the_hall``: the exact
 E/C solution's (``expected/c_map.png``, which trusts every reading), the
-counting reference's (``reference.counting``) and the truth (the
+counting reference's (``mapkit.reference.counting``) and the truth (the
 noise-free twin's C map). The same case always gives the same bytes, and
 ``tests/test_readme_pictures.py`` checks the committed file against a
 regeneration. Exit code 0 when written, 1 when the case cannot be read.
@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from mapping_assignment.case import CaseError, load_case
-from mapping_assignment.render import cells_to_rgb, read_map_png, scale_up, write_rgb_png
-from reference.counting import build_counting_map
+from mapkit.core.case import CaseError, load_case
+from mapkit.core.render import cells_to_rgb, read_map_png, scale_up, write_rgb_png
+from mapkit.reference.counting import build_counting_map
 
 __all__ = ["CASE", "PICTURE", "main", "noise_picture"]
 

@@ -14,7 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from mapping_assignment.course_log import SCAN_VALUE_FIELDS, ScanRecord
+from mapkit.core.course_log import SCAN_VALUE_FIELDS, ScanRecord
 
 __all__ = ["MAX_PAIRING_GAP_NS", "OdomSample", "Recording", "ScanSample", "ScanValues", "pair_scans"]
 

@@ -4,7 +4,7 @@ Computed with the vectorized reference's primitives: the beams' end cells
 and their traversals for a batch of scans at once, then the scans written
 in order, each scan's free cells before its end cells, as the reference
 does. Only the public cases ship the result (``scripts.make_testcases``);
-``mapping_assignment.scan_changes`` reads and writes the file.
+``mapkit.core.scan_changes`` reads and writes the file.
 """
 
 from __future__ import annotations
@@ -13,11 +13,11 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from mapping_assignment.case import MapParams
-from mapping_assignment.cells import FREE, OCCUPIED, UNKNOWN
-from mapping_assignment.course_log import ScanRecord
-from mapping_assignment.scan_changes import Bounds, ChangeRecorder, ReferenceChanges
-from reference.fast import beam_end_cells, trace_beams
+from mapkit.core.case import MapParams
+from mapkit.core.cells import FREE, OCCUPIED, UNKNOWN
+from mapkit.core.course_log import ScanRecord
+from mapkit.core.scan_changes import Bounds, ChangeRecorder, ReferenceChanges
+from mapkit.reference.fast import beam_end_cells, trace_beams
 
 __all__ = ["reference_changes"]
 
@@ -31,7 +31,7 @@ def _inside(x: np.ndarray, y: np.ndarray, params: MapParams) -> np.ndarray:
 def reference_changes(records: Sequence[ScanRecord], params: MapParams) -> ReferenceChanges:
     """What each scan of ``records`` changed in the reference's C-level map, and the cells it wrote.
 
-    >>> from mapping_assignment.course_log import parse_log_text
+    >>> from mapkit.core.course_log import parse_log_text
     >>> line = "1, 5, odom, 1.5, 1.5, 0, 0, 0, 0, 1; 2, 7, laser, 0, 6.28, 1.5707963, 0, 0, 0.1, 9.5, [3.0 inf 3.0 1.2]"
     >>> run = reference_changes(parse_log_text(line + "\\n" + line), MapParams("odom", 1.0, 6, 4, 0.0, 0.0, 0.0, 1))
     >>> run.changes.of_scan(0)[0].tolist(), run.changes.of_scan(1)[0].tolist(), run.bounds

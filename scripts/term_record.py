@@ -24,7 +24,7 @@ import tempfile
 from pathlib import Path
 from typing import Any, NamedTuple
 
-from mapping_assignment.atomic_write import write_text_atomically
+from mapkit.core.atomic_write import write_text_atomically
 from scripts.case_dirs import build_case_directory
 from scripts.make_testcases import TERM_RECORD_NAME, generate_case
 from scripts.procedural import Candidate, Refusal, draw_candidate

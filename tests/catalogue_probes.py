@@ -1,10 +1,10 @@
 """Tiny hand-built inputs for the mistake catalogue's proofs, and what a solution makes of them.
 
-A proof runs the reference and one variant of ``reference/catalogue.py`` in
+A proof runs the reference and one variant of ``mapkit/reference/catalogue.py`` in
 this process, through the runner the graders use, and compares what each
 returns: the final map, the update of every scan, the inflated map, or the
 exception the run raised. Maps are written as text pictures, top line the
-highest row, as ``reference.fast.grid_text`` draws them:
+highest row, as ``mapkit.reference.fast.grid_text`` draws them:
 
 >>> print(grid_text(picture('''
 ...     ?#
@@ -26,13 +26,13 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.testing import assert_array_equal
 
-from mapping_assignment.case import Case, MapParams
-from mapping_assignment.cells import C_SPACE, FREE, OCCUPIED, UNKNOWN
-from mapping_assignment.course_log import ScanRecord
+from mapkit.core.case import Case, MapParams
+from mapkit.core.cells import C_SPACE, FREE, OCCUPIED, UNKNOWN
+from mapkit.core.course_log import ScanRecord
+from mapkit.reference.catalogue import BASE, by_name, mistake_text
+from mapkit.reference.fast import grid_text, inflate
 from mapping_assignment.runner import run_case
 from mapping_assignment.submission import SubmissionError, load_submission, make_mapping
-from reference.catalogue import BASE, by_name, mistake_text
-from reference.fast import grid_text, inflate
 
 __all__ = [
     "BASE",
@@ -51,7 +51,7 @@ __all__ = [
     "variant_path",
 ]
 
-REFERENCE = Path(__file__).resolve().parents[1] / "reference" / "mapping.py"
+REFERENCE = Path(__file__).resolve().parents[1] / "mapkit" / "reference" / "mapping.py"
 
 _CHARACTERS = {"?": UNKNOWN, "_": FREE, "#": OCCUPIED, "+": C_SPACE}
 

@@ -8,11 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mapping_assignment.course_log import ScanRecord
+from mapkit.core.course_log import ScanRecord
 
 REPO = Path(__file__).resolve().parents[1]
 OFFICIAL = REPO.parent / "shared" / "dd2410"
-REFERENCE = REPO / "reference" / "mapping.py"
+REFERENCE = REPO / "mapkit" / "reference" / "mapping.py"
 STUB = REPO / "mapping_assignment" / "mapping.py"
 STAGES = (1, 2, 3, 4)
 

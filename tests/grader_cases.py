@@ -8,12 +8,12 @@ import time
 from pathlib import Path
 
 from conftest import REFERENCE, make_record
-from grader.expected import write_expected
-from grader.sandbox import Limits
-from grader.sandbox_check import leftover_processes
-from mapping_assignment.case import MapParams, load_case
-from mapping_assignment.course_log import ScanRecord, write_log
-from reference.outputs import compute_expected
+from mapkit.core.case import MapParams, load_case
+from mapkit.core.course_log import ScanRecord, write_log
+from mapkit.core.expected import write_expected
+from mapkit.grader.sandbox.check import leftover_processes
+from mapkit.grader.sandbox.run import Limits
+from mapkit.reference.outputs import compute_expected
 
 GOLDEN = Path(__file__).resolve().parent / "submissions"
 # A 60x60 map of 5 cm cells keeps a case to a few milliseconds of work.

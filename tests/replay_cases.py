@@ -13,10 +13,10 @@ import numpy as np
 from grader_cases import SMALL_PARAMS, small_records, write_case
 
 from conftest import make_record
-from grader.expected import read_expected, write_expected
-from mapping_assignment.case import MapParams, load_case
-from mapping_assignment.course_log import ScanRecord
-from mapping_assignment.scan_changes import decode_varints
+from mapkit.core.case import MapParams, load_case
+from mapkit.core.course_log import ScanRecord
+from mapkit.core.expected import read_expected, write_expected
+from mapkit.core.scan_changes import decode_varints
 from scripts.reference_changes import reference_changes
 
 # Variants of the reference with one of the mistakes students make, as line replacements.

@@ -1,4 +1,4 @@
-"""The audit (``python -m grader audit``) on two tiny cases built here, whose catches are known by construction.
+"""The audit (``python -m mapkit.grader audit``) on two tiny cases built here, whose catches are known by construction.
 
 ``edge_room`` (public) has a beam that ends in column ``width``, just past
 the right edge; ``max_range_reading`` (hidden) has a reading exactly at
@@ -15,17 +15,17 @@ from pathlib import Path
 
 import pytest
 
-from grader.audit import catalogue
-from grader.audit.catalogue import CONTROL, load_entries
-from grader.audit.errors import AuditError
-from grader.audit.findings import find_findings
-from grader.audit.matrix import audit_case_paths, run_matrix
-from grader.audit.report import column_labels, write_audit
-from grader.cli import main
-from grader.expected import write_expected
-from mapping_assignment.case import DESCRIPTION_NAME, LOG_NAME, PARAMS_NAME, MapParams, load_case, params_to_json
-from reference.catalogue import MISTAKES
-from reference.outputs import compute_expected
+from mapkit.core.case import DESCRIPTION_NAME, LOG_NAME, PARAMS_NAME, MapParams, load_case, params_to_json
+from mapkit.core.expected import write_expected
+from mapkit.grader.audit import catalogue
+from mapkit.grader.audit.catalogue import CONTROL, load_entries
+from mapkit.grader.audit.errors import AuditError
+from mapkit.grader.audit.findings import find_findings
+from mapkit.grader.audit.matrix import audit_case_paths, run_matrix
+from mapkit.grader.audit.report import column_labels, write_audit
+from mapkit.grader.cli import main
+from mapkit.reference.catalogue import MISTAKES
+from mapkit.reference.outputs import compute_expected
 
 PARAMS = MapParams("odom", 0.1, 20, 20, 0.0, 0.0, 0.0, 2)
 QUARTER = 1.5707963267948966

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 from rosbags.rosbag1 import Writer as Ros1Writer
 
+from mapkit.core.course_log import ScanRecord, format_record, parse_log, write_log
 from mapping_assignment.bag_errors import BagError, BagProblem
-from mapping_assignment.course_log import ScanRecord, format_record, parse_log, write_log
 from scripts.bag2txt import bag_to_records, main, pair_recording, read_recording
 from scripts.bag_writer import STORAGES, Storage, write_bag
 from scripts.recording import OdomSample, Recording, ScanSample

@@ -19,8 +19,8 @@ from bench.sandbox_modes import BASELINE, JAIL, bubblewrap_problem
 from bench.sandbox_startup import ModeStartup, SandboxStartup
 from bench.timing import from_runs
 from conftest import make_record
-from grader.jail import SandboxMode
-from mapping_assignment.course_log import format_record, parse_log_text
+from mapkit.core.course_log import format_record, parse_log_text
+from mapkit.grader.sandbox.jail import SandboxMode
 
 
 def table_lines(text: str) -> list[str]:

@@ -7,8 +7,8 @@ import json
 import pytest
 
 from conftest import make_record
-from mapping_assignment.case import COURSE_PARAMS, CaseError, MapParams, load_case, params_to_json
-from mapping_assignment.course_log import LogFormatError, write_log
+from mapkit.core.case import COURSE_PARAMS, CaseError, MapParams, load_case, params_to_json
+from mapkit.core.course_log import LogFormatError, write_log
 
 
 def make_case_dir(tmp_path, params=None, description=None):

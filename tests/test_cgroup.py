@@ -1,4 +1,4 @@
-"""grader.cgroup: one run's cgroup bounds the memory and the tasks of all its processes together."""
+"""mapkit.grader.sandbox.cgroup: one run's cgroup bounds the memory and the tasks of all its processes together."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 from nursery import Nursery, is_dead
 
-from grader.cgroup import RunCgroup
+from mapkit.grader.sandbox.cgroup import RunCgroup
 
 MiB = 2**20
 

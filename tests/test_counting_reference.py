@@ -9,13 +9,9 @@ import numpy as np
 from numpy.testing import assert_array_equal
 
 from conftest import REFERENCE
-from mapping_assignment.case import Case, MapParams
-from mapping_assignment.cells import MAPPING_ARGUMENTS
-from mapping_assignment.local.map_msgs import OccupancyGridUpdate
-from mapping_assignment.messages import pose_message, scan_message
-from mapping_assignment.runner import new_grid_map, run_case
-from mapping_assignment.submission import load_submission, make_mapping
-from reference.counting import (
+from mapkit.core.case import Case, MapParams
+from mapkit.core.cells import MAPPING_ARGUMENTS
+from mapkit.reference.counting import (
     COUNTING_RULE,
     ONE_HIT_RULE,
     BeamCounts,
@@ -25,7 +21,11 @@ from reference.counting import (
     classify,
     count_beams,
 )
-from reference.fast import beam_end_cells, build_reference_maps
+from mapkit.reference.fast import beam_end_cells, build_reference_maps
+from mapping_assignment.local.map_msgs import OccupancyGridUpdate
+from mapping_assignment.messages import pose_message, scan_message
+from mapping_assignment.runner import new_grid_map, run_case
+from mapping_assignment.submission import load_submission, make_mapping
 from scripts.recording import pair_scans
 from scripts.simulate import ScanConfig, find_world, load_world, simulate
 

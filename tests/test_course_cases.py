@@ -1,4 +1,4 @@
-"""The number of cases comes from the case set and the points from ``grader/config.py``, never from a literal.
+"""The number of cases comes from the case set and the points from ``mapkit/grader/config.py``, never from a literal.
 
 A course may grade another number of cases: the student kit's total, the
 grader's totals and grades, and the numbers the documents quote all follow
@@ -18,17 +18,17 @@ import pytest
 from grader_cases import reference_variant, small_records, write_case, write_suite
 
 from conftest import REFERENCE, REPO, STUB
-from grader import config
-from grader.cli import main
-from grader.course_cases import (
+from mapkit.grader import config
+from mapkit.grader.cli import main
+from mapkit.grader.course_cases import (
     COURSE_CASES_NAME,
     CourseCasesError,
     course_cases_text,
     hidden_case_count,
     parse_course_cases,
 )
-from grader.suite import count_cases
-from student_kit.build import COURSE_CASES_FILE, build_kit
+from mapkit.grader.suite import count_cases
+from mapkit.student_kit.build import COURSE_CASES_FILE, build_kit
 
 TESTCASES = REPO / "testcases"
 LIMITS = ["--cpu-limit", "5", "--wall-limit", "10", "--jobs", "2"]
@@ -164,7 +164,7 @@ def repository_with_three_hidden_cases(tmp_path: Path) -> Path:
     """A copy of the repository's code with 2 public and 3 hidden cases, and 1 public and 2 hidden noisy ones."""
     repo = tmp_path / "repo"
     ignore = shutil.ignore_patterns("__pycache__")
-    for folder in ("mapping_assignment", "grader", "reference", "shipping", "student_kit"):
+    for folder in ("mapping_assignment", "mapkit"):
         shutil.copytree(REPO / folder, repo / folder, ignore=ignore)
     for name in ("square_room", "odd_ranges_half_turn"):  # the two shortest public cases
         shutil.copytree(TESTCASES / "public" / name, repo / "testcases" / "public" / name)
@@ -199,7 +199,7 @@ def test_kit_of_another_case_set_ships_its_counts_and_reports_them(tmp_path: Pat
     with zipfile.ZipFile(report.path) as opened:
         opened.extractall(tmp_path / "unzipped")
     kit = tmp_path / "unzipped" / KIT
-    assert not (kit / "testcases" / "hidden").exists() and (kit / "grader" / "course_cases.py").is_file()
+    assert not (kit / "testcases" / "hidden").exists() and (kit / "mapkit" / "grader" / "course_cases.py").is_file()
     # The kit's grader is this one's copy (test_student_kit runs it as make test does); here it reads the kit's cases.
     assert grade(STUB, "--testcases", kit / "testcases", "--suite", "public") == 0
     assert f"public cases: 0/{public_max}; {course_line(5, 3)}" in capsys.readouterr().out
@@ -263,10 +263,10 @@ def test_readme_numbers_are_the_shipped_case_sets() -> None:
 
 
 def test_kattis_readme_and_statement_state_the_rules_not_the_totals() -> None:
-    kattis = one_line(REPO / "kattis" / "README.md")
+    kattis = one_line(REPO / "mapkit" / "kattis" / "README.md")
     n = shipped_numbers()
     for total in (n["max"], n["e_total"]):
-        assert not re.search(rf"\b{total}\b", kattis), f"kattis/README.md quotes {total}: name the rule instead"
+        assert not re.search(rf"\b{total}\b", kattis), f"mapkit/kattis/README.md quotes {total}: name the rule instead"
     assert "every point, `POINTS_PER_CASE` per case" in kattis and "every E point, `E_POINTS` per case" in kattis
-    statement = (REPO / "kattis" / "templates" / "problem.en.tex").read_text(encoding="utf-8")
+    statement = (REPO / "mapkit" / "kattis" / "templates" / "problem.en.tex").read_text(encoding="utf-8")
     assert "{{GRADE_RULES}}" in statement and not re.search(r"\d+ (points|more)", statement)

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from conftest import STAGES, make_record
-from mapping_assignment import course_log
-from mapping_assignment.course_log import LogFormatError, format_record, parse_log, parse_log_text, write_log
+from mapkit.core import course_log
+from mapkit.core.course_log import LogFormatError, format_record, parse_log, parse_log_text, write_log
 
 GOOD = (
     "8, 868000000, odom, -0.99, -0.5, -0.001, 5.0e-05, 0.0038, -0.015, 0.9998; "

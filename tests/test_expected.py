@@ -10,7 +10,10 @@ import pytest
 from numpy.testing import assert_array_equal
 from PIL import Image
 
-from grader.expected import (
+from mapkit.core.atomic_write import write_text_atomically
+from mapkit.core.case import MapParams, load_case, params_to_json
+from mapkit.core.course_log import ScanRecord, write_log
+from mapkit.core.expected import (
     BOUNDS_NAME,
     C_MAP_NAME,
     E_MAP_NAME,
@@ -20,12 +23,9 @@ from grader.expected import (
     read_expected,
     write_expected,
 )
-from grader.suite import load_cases
-from mapping_assignment.atomic_write import write_text_atomically
-from mapping_assignment.case import MapParams, load_case, params_to_json
-from mapping_assignment.course_log import ScanRecord, write_log
-from reference.fast import build_reference_maps
-from reference.outputs import compute_expected
+from mapkit.grader.suite import load_cases
+from mapkit.reference.fast import build_reference_maps
+from mapkit.reference.outputs import compute_expected
 
 ALL_NAMES = (E_MAP_NAME, C_MAP_NAME, INFLATED_NAME, BOUNDS_NAME)
 PARAMS = MapParams("odom", 0.1, 24, 18, -1.2, -0.9, 0.0, 2)

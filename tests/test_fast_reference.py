@@ -11,12 +11,10 @@ import numpy as np
 import pytest
 from numpy.testing import assert_array_equal
 
-from mapping_assignment.case import COURSE_PARAMS, Case, MapParams, load_case
-from mapping_assignment.course_log import ScanRecord
-from mapping_assignment.render import read_map_png
-from mapping_assignment.runner import new_grid_map, run_case
-from mapping_assignment.submission import load_submission, make_mapping
-from reference.fast import (
+from mapkit.core.case import COURSE_PARAMS, Case, MapParams, load_case
+from mapkit.core.course_log import ScanRecord
+from mapkit.core.render import read_map_png
+from mapkit.reference.fast import (
     C_SPACE,
     FREE,
     OCCUPIED,
@@ -28,10 +26,12 @@ from reference.fast import (
     inflate,
     trace_beams,
 )
+from mapping_assignment.runner import new_grid_map, run_case
+from mapping_assignment.submission import load_submission, make_mapping
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED = REPO.parent / "shared" / "dd2410"
-REFERENCE_PATH = REPO / "reference" / "mapping.py"
+REFERENCE_PATH = REPO / "mapkit" / "reference" / "mapping.py"
 needs_course_data = pytest.mark.skipif(not SHARED.is_dir(), reason=f"the course's data is absent: {SHARED}")
 
 CHARACTERS = {"?": UNKNOWN, "_": FREE, "+": C_SPACE, "#": OCCUPIED}

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from conftest import make_record
-from mapping_assignment.case import MapParams
+from mapkit.core.case import MapParams
+from mapkit.core.scan_changes import ChangeRecorder, ScanChanges
 from mapping_assignment.first_difference import beam_text, compare_runs, difference_text
-from mapping_assignment.scan_changes import ChangeRecorder, ScanChanges
 from mapping_assignment.scan_geometry import beam_at_cell, scan_geometry
 
 PARAMS = MapParams("odom", 0.5, 12, 8, 0.0, 0.0, 0.0, 1)

@@ -9,11 +9,11 @@ import pytest
 from grader_cases import TEST_LIMITS, reference_variant
 from replay_cases import FLOOR_FOR_INT, ROUND_FOR_INT, edge_records, write_public_case
 
-from grader.grading import GradeSettings, grade_case
-from grader.results import CaseResult
-from grader.submissions import find_submissions
-from grader.suite import GradingCase, load_cases
-from grader.verdict import Verdict
+from mapkit.core.verdict import Verdict
+from mapkit.grader.judge.grading import GradeSettings, grade_case
+from mapkit.grader.judge.results import CaseResult
+from mapkit.grader.submissions import find_submissions
+from mapkit.grader.suite import GradingCase, load_cases
 
 _END_CELLS_LAST = (
     "        for x, y in end_cells:\n"

@@ -13,13 +13,9 @@ import time
 import numpy as np
 import pytest
 
-from grader.expected import Expected
-from grader.limits import Limits
-from grader.monitor import Monitor, RunStatus
-from grader.protocol import Collector
-from grader.scoring import ScanChecker, score_maps
-from grader.verdict import Verdict
-from mapping_assignment.run_facts import (
+from mapkit.core.expected import Expected
+from mapkit.core.protocol import Collector
+from mapkit.core.run_facts import (
     MAX_HEADER_BYTES,
     ChannelError,
     DoneFrame,
@@ -34,6 +30,10 @@ from mapping_assignment.run_facts import (
     encode_phase,
     encode_scan,
 )
+from mapkit.core.verdict import Verdict
+from mapkit.grader.judge.scoring import ScanChecker, score_maps
+from mapkit.grader.sandbox.limits import Limits
+from mapkit.grader.sandbox.monitor import Monitor, RunStatus
 
 
 def a_run() -> bytes:
@@ -297,7 +297,9 @@ def test_a_hostile_report_is_the_submissions_rte_on_one_line(hostile: bytes, rea
         assert process.stdout is not None
         process.stdout.close()
     assert run.status is RunStatus.BAD_REPORT and reason in run.details and "\n" not in run.details
-    from grader.run_failure import failure_verdict  # here: the sandbox modules it imports are not needed above
+    from mapkit.grader.judge.run_failure import (
+        failure_verdict,  # here: the sandbox modules it imports are not needed above
+    )
 
     verdict, message = failure_verdict(run, Limits(), [1, 2], "alice")
     assert verdict is Verdict.RTE and reason in message and "\n" not in message

@@ -1,4 +1,4 @@
-"""``python -m grader grade``: exit codes, the table, records, gradebook, Gradescope, pictures, reruns."""
+"""``python -m mapkit.grader grade``: exit codes, the table, records, gradebook, Gradescope, pictures, reruns."""
 
 from __future__ import annotations
 
@@ -13,11 +13,11 @@ import pytest
 from grader_cases import reference_variant, small_records, write_case, write_suite
 
 from conftest import REFERENCE, REPO, STUB
-from grader import config
-from grader.cli import main
-from grader.expected import read_expected
-from mapping_assignment.course_log import write_log
-from mapping_assignment.render import picture_scale, read_map_png
+from mapkit.core.course_log import write_log
+from mapkit.core.expected import read_expected
+from mapkit.core.render import picture_scale, read_map_png
+from mapkit.grader import config
+from mapkit.grader.cli import main
 
 CASE_KEYS = {"name", "hidden", "verdict", "e", "c", "points", "max_points", "checks", "time_s", "wall_s", "message"}
 LIMITS = ["--cpu-limit", "5", "--wall-limit", "10", "--jobs", "2"]
@@ -244,7 +244,7 @@ def test_feedback_pictures_show_expected_got_and_difference(suite: Path, tmp_pat
 
 
 def test_scan_limit_is_on_for_students_and_off_for_make_grade() -> None:
-    from grader.cli import build_parser
+    from mapkit.grader.cli import build_parser
 
     student = build_parser().parse_args(["grade", "mapping.py", "--suite", "public"])
     assert student.scan_limit == config.default_scan_limit() > 0
@@ -252,7 +252,7 @@ def test_scan_limit_is_on_for_students_and_off_for_make_grade() -> None:
 
 
 def test_case_directory_with_other_map_parameters(tmp_path: Path, capsys) -> None:
-    from mapping_assignment.case import MapParams
+    from mapkit.core.case import MapParams
 
     params = MapParams("odom", 0.1, 40, 30, -2.0, -1.5, 0.3, 1)
     case = write_case(tmp_path / "cases" / "rotated", small_records(3), params)
@@ -273,12 +273,12 @@ def test_submission_right_in_tmp_is_graded(suite: Path, capsys) -> None:
 def test_grader_failure_on_a_case_is_je_and_the_class_goes_on(
     suite: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import grader.grading
+    import mapkit.grader.judge.grading
 
     def broken(*args: object, **kwargs: object) -> None:
         raise RuntimeError("scoring broke")
 
-    monkeypatch.setattr(grader.grading, "score_maps", broken)
+    monkeypatch.setattr(mapkit.grader.judge.grading, "score_maps", broken)
     students = class_folder(tmp_path / "class")
     assert grade(students, "--testcases", suite, "--suite", "public", "--json", tmp_path / "all.json") == 0
     records = json.loads((tmp_path / "all.json").read_text())
@@ -290,12 +290,12 @@ def test_grader_failure_on_a_case_is_je_and_the_class_goes_on(
 def test_grader_crash_still_writes_a_visible_gradescope_failure(
     suite: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys
 ) -> None:
-    import grader.cli
+    import mapkit.grader.cli
 
     def crash(*args: object, **kwargs: object) -> None:
         raise RuntimeError("the grader fell over")
 
-    monkeypatch.setattr(grader.cli, "grade_class", crash)
+    monkeypatch.setattr(mapkit.grader.cli, "grade_class", crash)
     results = tmp_path / "results.json"
     assert grade(STUB, "--testcases", suite, "--gradescope", results) == 1
     assert "the grader fell over" in capsys.readouterr().err

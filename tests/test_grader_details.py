@@ -7,15 +7,15 @@ from pathlib import Path
 
 import numpy as np
 
-from grader import config
-from grader.expected import Expected
-from grader.feedback import check_details, score_summary
-from grader.gradescope_results import case_tests
-from grader.report import read_record, record, write_json
-from grader.results import CaseResult, CheckName, SubmissionResult
-from grader.scoring import UpdateSummary, score_maps
-from grader.table import format_submission
-from grader.verdict import Verdict
+from mapkit.core.expected import Expected
+from mapkit.core.verdict import Verdict
+from mapkit.grader import config
+from mapkit.grader.judge.results import CaseResult, CheckName, SubmissionResult
+from mapkit.grader.judge.scoring import UpdateSummary, score_maps
+from mapkit.grader.outputs.feedback import check_details, score_summary
+from mapkit.grader.outputs.gradescope_results import case_tests
+from mapkit.grader.outputs.report import read_record, record, write_json
+from mapkit.grader.outputs.table import format_submission
 
 SHAPE = (3, 4)  # height, width
 WRONG_SIZE = "the map is 5x0 cells, not the expected size"

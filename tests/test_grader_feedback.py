@@ -8,14 +8,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from grader import config
-from grader.difference_pictures import difference_picture, zoom_window
-from grader.expected import Expected
-from grader.feedback import score_details, write_pictures
-from grader.results import CaseMaps, CaseResult, SubmissionResult
-from grader.scoring import Checks, ScanChecker, UpdateProblem, UpdateSummary, score_maps
-from grader.verdict import Verdict
-from mapping_assignment.cells import (
+from mapkit.core.cells import (
     CELL_COLOURS,
     CELL_VALUES,
     DIFFERENCE_KINDS,
@@ -25,8 +18,15 @@ from mapping_assignment.cells import (
     UNUSUAL_DIFFERENCE,
     difference_kind,
 )
-from mapping_assignment.render import MIN_CELL_PIXELS, picture_scale, read_map_png
-from mapping_assignment.run_facts import FrameReader, encode_done, encode_scan
+from mapkit.core.expected import Expected
+from mapkit.core.render import MIN_CELL_PIXELS, picture_scale, read_map_png
+from mapkit.core.run_facts import FrameReader, encode_done, encode_scan
+from mapkit.core.verdict import Verdict
+from mapkit.grader import config
+from mapkit.grader.judge.results import CaseMaps, CaseResult, SubmissionResult
+from mapkit.grader.judge.scoring import Checks, ScanChecker, UpdateProblem, UpdateSummary, score_maps
+from mapkit.grader.outputs.difference_pictures import difference_picture, zoom_window
+from mapkit.grader.outputs.feedback import score_details, write_pictures
 
 SHAPE = (3, 4)  # height, width
 

@@ -20,29 +20,29 @@ from grader_cases import small_records, write_case
 from PIL import Image
 
 from conftest import REPO, STUB
-from grader import config
-from grader.batch import grade_class
-from grader.cli import main
-from grader.gradescope_results import submission_results
-from grader.grading import GradeSettings, case_result, unscored_result
-from grader.noise_feedback import NOISE_PICTURE_NAMES, noise_marks, write_noise_pictures
-from grader.noise_grading import NOT_TAKEN
-from grader.noise_score import noise_points
-from grader.report import gradebook_text, read_record, record
-from grader.results import NoiseCaseResult, SubmissionResult
-from grader.scoring import Checks
-from grader.submissions import find_submissions
-from grader.suite import GradingCase, count_cases, find_case_paths, load_cases
-from grader.verdict import Verdict
-from gradescope.build import autograder_entries
-from mapping_assignment.cells import FALSE_OCCUPIED_COLOUR, MISSED_WALL_COLOUR, TRAIL_COLOUR
-from mapping_assignment.render import read_map_png
+from mapkit.core.cells import FALSE_OCCUPIED_COLOUR, MISSED_WALL_COLOUR, TRAIL_COLOUR
+from mapkit.core.render import read_map_png
+from mapkit.core.verdict import Verdict
+from mapkit.grader import config
+from mapkit.grader.batch import grade_class
+from mapkit.grader.cli import main
+from mapkit.grader.judge.grading import GradeSettings, case_result, unscored_result
+from mapkit.grader.judge.results import NoiseCaseResult, SubmissionResult
+from mapkit.grader.judge.scoring import Checks
+from mapkit.grader.levels.noise_grading import NOT_TAKEN
+from mapkit.grader.levels.noise_score import noise_points
+from mapkit.grader.outputs.gradescope_results import submission_results
+from mapkit.grader.outputs.noise_feedback import NOISE_PICTURE_NAMES, noise_marks, write_noise_pictures
+from mapkit.grader.outputs.report import gradebook_text, read_record, record
+from mapkit.grader.submissions import find_submissions
+from mapkit.grader.suite import GradingCase, count_cases, find_case_paths, load_cases
+from mapkit.gradescope.build import autograder_entries
 from scripts.make_noise_testcases import NOISE_CASES, generate_noise_case
 
 SOLUTIONS = REPO / "tests" / "solutions"
 COUNTING = SOLUTIONS / "counting_mapping.py"
 COURSE_STYLE = SOLUTIONS / "course_style_mapping.py"
-VECTORIZED = REPO / "reference" / "vectorized_mapping.py"
+VECTORIZED = REPO / "mapkit" / "reference" / "vectorized_mapping.py"
 TESTCASES = REPO / "testcases"
 PUBLIC_NOISE = sorted(p.name for p in (TESTCASES / "noise_public").iterdir() if (p / "case.txt").is_file())
 # The course's E/C cases, public and hidden, as the shipped case set has them.

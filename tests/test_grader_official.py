@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 from conftest import REFERENCE
-from grader.cli import main
-from grader.config import POINTS_PER_CASE
+from mapkit.grader.cli import main
+from mapkit.grader.config import POINTS_PER_CASE
 
 
 @pytest.mark.slow

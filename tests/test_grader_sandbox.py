@@ -17,12 +17,12 @@ import pytest
 from grader_cases import GOLDEN, TEST_LIMITS, small_records, wait_until_the_run_left_nothing, write_case
 
 from conftest import REPO
-from grader.batch import secret_paths_for
-from grader.grading import GradeSettings, grade_case
-from grader.results import CaseResult
-from grader.submissions import find_submissions
-from grader.suite import GradingCase, load_cases
-from grader.verdict import Verdict
+from mapkit.core.verdict import Verdict
+from mapkit.grader.batch import secret_paths_for
+from mapkit.grader.judge.grading import GradeSettings, grade_case
+from mapkit.grader.judge.results import CaseResult
+from mapkit.grader.submissions import find_submissions
+from mapkit.grader.suite import GradingCase, load_cases
 
 FOLDER_VERDICTS = {
     "accepted": Verdict.AC,
@@ -80,7 +80,7 @@ def test_traceback_shows_only_the_students_file(grade: Callable[[Path], CaseResu
     result = grade(GOLDEN / "run_time_error" / "raises_in_init.py")
     assert 'raises_in_init.py", line 6, in __init__' in result.message
     assert "ValueError: broken on purpose" in result.message
-    assert "mapping_assignment" not in result.message and "grader/" not in result.message
+    assert "mapping_assignment" not in result.message and "mapkit/" not in result.message
     assert "/tmp/submission" not in result.message  # the sandbox's path is replaced by the student's
 
 
@@ -205,7 +205,7 @@ def test_writes_outside_its_directory_do_not_land(
     targets = [
         tmp_path / marker,
         cases[0].case.path / marker,
-        REPO / "grader" / f"{marker}.py",
+        REPO / "mapkit" / "grader" / f"{marker}.py",
         Path("/tmp") / marker,
         Path("/var/tmp") / marker,
         Path("/dev/shm") / marker,
@@ -224,8 +224,8 @@ def test_disk_search_finds_no_expected_output_nor_reference(
     tmp_path: Path, cases: list[GradingCase], grade: Callable[[Path], CaseResult]
 ) -> None:
     secrets = [
-        REPO / "reference" / "mapping.py",
-        REPO / "grader" / "expected.py",
+        REPO / "mapkit" / "reference" / "mapping.py",
+        REPO / "mapkit" / "core" / "expected.py",
         cases[1].case.path / "expected" / "c_map.png",
         cases[0].case.path / "case.txt",
         Path(f"/proc/1/root{REPO}/reference/mapping.py"),

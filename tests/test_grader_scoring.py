@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from grader import config
-from grader.expected import Expected
-from grader.scoring import ScanChecker, compare_maps, score_maps
+from mapkit.core.expected import Expected
+from mapkit.core.run_facts import ChannelError, ScanFrame, UpdateFacts
+from mapkit.grader import config
+from mapkit.grader.judge.scoring import ScanChecker, compare_maps, score_maps
 from mapping_assignment.local.map_msgs import OccupancyGridUpdate
-from mapping_assignment.run_facts import ChannelError, ScanFrame, UpdateFacts
 from mapping_assignment.scan_report import read_update, update_facts
 
 SHAPE = (6, 8)  # height, width
@@ -204,7 +204,7 @@ def expected_maps() -> Expected:
 
 
 def updates_ok(scans: int = 1):
-    from grader.scoring import UpdateSummary
+    from mapkit.grader.judge.scoring import UpdateSummary
 
     return UpdateSummary(scans, 0, None)
 

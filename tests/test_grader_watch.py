@@ -11,15 +11,8 @@ import pytest
 from grader_cases import TEST_LIMITS, small_records, write_case
 
 from conftest import REFERENCE
-from grader import child
-from grader.batch import Progress, grade_class
-from grader.captured_output import CapturedOutput
-from grader.grading import GradeSettings
-from grader.protocol import Collector
-from grader.scan_watch import RunWatch, process_cpu_seconds
-from grader.submissions import find_submissions
-from grader.suite import load_cases
-from mapping_assignment.run_facts import (
+from mapkit.core.protocol import Collector
+from mapkit.core.run_facts import (
     FIRST_SCAN_PHASE,
     ChannelError,
     FrameReader,
@@ -30,6 +23,13 @@ from mapping_assignment.run_facts import (
     encode_scan,
     encode_stop,
 )
+from mapkit.grader.batch import Progress, grade_class
+from mapkit.grader.judge.grading import GradeSettings
+from mapkit.grader.sandbox import child
+from mapkit.grader.sandbox.captured_output import CapturedOutput
+from mapkit.grader.sandbox.scan_watch import RunWatch, process_cpu_seconds
+from mapkit.grader.submissions import find_submissions
+from mapkit.grader.suite import load_cases
 
 
 class Exited(Exception):

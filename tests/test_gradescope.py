@@ -17,11 +17,12 @@ from typing import Any
 import pytest
 
 from conftest import REPO, STUB
-from grader import config, gradescope_results
-from grader.sandbox_probes import LEAK_PROBE, PROBE_STUB
-from gradescope import autograde, build, deadline
-from gradescope.autograde import SubmissionProblem, find_mapping_file
-from gradescope.build import BuildError, build_autograder
+from mapkit.grader import config
+from mapkit.grader.outputs import gradescope_results
+from mapkit.grader.sandbox.probes import LEAK_PROBE, PROBE_STUB
+from mapkit.gradescope import autograde, build, deadline
+from mapkit.gradescope.autograde import SubmissionProblem, find_mapping_file
+from mapkit.gradescope.build import BuildError, build_autograder
 
 RUN_TIMEOUT_S = 300  # a hung autograder fails the test instead of hanging CI
 TEST_KEYS = {"name", "score", "max_score", "visibility", "output"}
@@ -34,8 +35,8 @@ VISIBILITIES = {"visible", "hidden", "after_due_date", "after_published"}
 FAST_MAPPING = """\
 import numpy as np
 from local.map_msgs import OccupancyGridUpdate
-from mapping_assignment.case import MapParams
-from mapping_assignment.course_log import ScanRecord
+from mapkit.core.case import MapParams
+from mapkit.core.course_log import ScanRecord
 import vectorized_maps
 
 
@@ -163,15 +164,17 @@ def test_zip_has_both_scripts_executable_at_its_top_level(autograder_zip: Path) 
         assert (infos[name].external_attr >> 16) & 0o777 == 0o755, name
     assert all((info.external_attr >> 16) & 0o777 == 0o644 for name, info in infos.items() if "/" in name)
     assert infos["requirements.txt"].file_size > 0
-    assert {"grader/child.py", "gradescope/autograde.py", "mapping_assignment/runner.py"} <= set(infos)
+    assert {"mapkit/grader/sandbox/child.py", "mapkit/gradescope/autograde.py", "mapping_assignment/runner.py"} <= set(
+        infos
+    )
 
 
 def test_zip_leaves_out_the_reference_solutions_and_the_builder(autograder_zip: Path) -> None:
     with zipfile.ZipFile(autograder_zip) as opened:
         names = opened.namelist()
-    assert not [name for name in names if name.startswith("grader/reference") or "fast_reference" in name]
-    assert "reference/counting.py" not in names
-    assert "gradescope/build.py" not in names and not [name for name in names if "__pycache__" in name]
+    assert not [name for name in names if name.startswith("mapkit/reference") or "fast_reference" in name]
+    assert "mapkit/reference/counting.py" not in names
+    assert "mapkit/gradescope/build.py" not in names and not [name for name in names if "__pycache__" in name]
     assert not [name for name in names if name.startswith(("tests/", "scripts/"))]
 
 
@@ -199,9 +202,11 @@ def test_zip_bytes_are_the_same_on_every_build(autograder_zip: Path, tmp_path: P
 
 def test_build_without_expected_outputs_fails_and_leaves_no_zip(tmp_path: Path) -> None:
     repo = tmp_path / "repo"
-    shutil.copytree(REPO / "gradescope", repo / "gradescope", ignore=shutil.ignore_patterns("__pycache__"))
-    for package in ("mapping_assignment", "grader"):
-        (repo / package).mkdir()
+    shutil.copytree(
+        REPO / "mapkit" / "gradescope", repo / "mapkit" / "gradescope", ignore=shutil.ignore_patterns("__pycache__")
+    )
+    for package in ("mapping_assignment", "mapkit", "mapkit/grader"):
+        (repo / package).mkdir(exist_ok=True)
         (repo / package / "__init__.py").write_text("")
     for suite in ("public", "hidden"):
         (repo / "testcases" / suite / "room").mkdir(parents=True)
@@ -261,7 +266,7 @@ def test_symbolic_link_is_no_mapping_py(tmp_path: Path) -> None:
 def test_stub_scores_zero_with_a_test_per_case_and_level(root: Path) -> None:
     shutil.copy(STUB, root / "submission" / "mapping.py")
     document, printed = run_autograder(root)
-    assert f"grader from {root / 'source' / 'grader'}" in printed
+    assert f"grader from {root / 'source' / 'mapkit' / 'grader'}" in printed
     assert document["score"] == 0 and document["stdout_visibility"] == "hidden"
     assert [test["name"] for test in document["tests"]] == expected_test_names()
     hidden = {f"{name} ({level})" for name in case_names("hidden") for level in ("E", "C")}
@@ -276,7 +281,7 @@ def test_stub_scores_zero_with_a_test_per_case_and_level(root: Path) -> None:
 
 
 def test_fast_correct_solution_scores_every_point(root: Path) -> None:
-    shutil.copy(REPO / "reference" / "fast.py", root / "submission" / "vectorized_maps.py")
+    shutil.copy(REPO / "mapkit" / "reference" / "fast.py", root / "submission" / "vectorized_maps.py")
     (root / "submission" / "mapping.py").write_text(FAST_MAPPING)
     document, printed = run_autograder(root)
     full_marks = config.POINTS_PER_CASE * len(case_names("public") + case_names("hidden"))

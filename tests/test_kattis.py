@@ -16,18 +16,18 @@ import pytest
 from grader_cases import reference_variant, small_records, write_case, write_suite
 
 from conftest import REFERENCE, REPO, STUB
-from grader import config
-from grader.suite import load_cases
-from kattis.build import BuildError, build_package, grade_rules_text, main
-from kattis.case_files import FAST_SOLUTION
-from kattis.case_input import CaseInputError, format_case_input, params_line, parse_case_input
-from kattis.judging import expected_from_answer
-from kattis.main import report_run
-from kattis.output_validator import REPORT_START, validate
-from kattis.report_text import MAGIC, ReportError, report_frames, report_text
-from mapping_assignment.case import load_case
-from mapping_assignment.course_log import write_log
-from mapping_assignment.run_facts import encode_phase
+from mapkit.core.case import load_case
+from mapkit.core.course_log import write_log
+from mapkit.core.run_facts import encode_phase
+from mapkit.grader import config
+from mapkit.grader.suite import load_cases
+from mapkit.kattis.build import BuildError, build_package, grade_rules_text, main
+from mapkit.kattis.case_files import FAST_SOLUTION
+from mapkit.kattis.case_input import CaseInputError, format_case_input, params_line, parse_case_input
+from mapkit.kattis.judging import expected_from_answer
+from mapkit.kattis.main import report_run
+from mapkit.kattis.output_validator import REPORT_START, validate
+from mapkit.kattis.report_text import MAGIC, ReportError, report_frames, report_text
 
 # Every submission but the readable model answer, which alone would take over a minute of CPU
 # on the course's cases; test_fast_and_readable_references_write_the_same_report covers it.
@@ -225,7 +225,7 @@ def test_package_layout(package: Path) -> None:
     include = {str(p.relative_to(package / "include/python3")) for p in (package / "include/python3").rglob("*.py")}
     assert "main.py" in include and "mapping_assignment/runner.py" in include
     assert not any("reference" in path or "expected" in path for path in include)  # no solution beside students' code
-    assert not [path for path in include if path.startswith("grader/")]  # nor any of the grader's internals
+    assert not [path for path in include if path.startswith("mapkit/grader/")]  # nor any of the grader's internals
     assert not list(package.rglob("__pycache__"))
     assert json.loads(sample.split("\n", 1)[0])["frame_id"]
     assert (package.parent / "languages.yaml").read_text().count(sys.executable) == 2
@@ -299,7 +299,7 @@ def test_failed_build_keeps_the_old_package(tmp_path: Path, capsys) -> None:
 
 
 def test_package_points_and_grades_follow_a_case_set_of_another_size(tmp_path: Path) -> None:
-    # 2 public and 3 hidden cases: every total comes from the case set and grader/config.py, none is written down.
+    # 2 public and 3 hidden cases: every total comes from the case set and the grader's config, none is written down.
     suite = write_suite(tmp_path / "testcases", public=2, hidden=3)
     summary = build_package(tmp_path / "dist" / "mapping", suite)
     cases = 5

@@ -19,12 +19,12 @@ from pathlib import Path
 import pytest
 
 from conftest import REFERENCE, REPO, STUB
+from mapkit.student_kit.build import PROBE_SEGMENTS, build_kit
+from mapkit.student_kit.hint_levels import COURSE_DOCSTRINGS
+from mapkit.student_kit.raytrace_cases import DEFAULT_SEGMENTS, segments
+from mapkit.student_kit.raytrace_check import Traversal, parse_segments
+from mapkit.student_kit.working_raytrace import candidates, working_raytraces
 from mapping_assignment.submission import load_submission, make_mapping
-from student_kit.build import PROBE_SEGMENTS, build_kit
-from student_kit.hint_levels import COURSE_DOCSTRINGS
-from student_kit.raytrace_cases import DEFAULT_SEGMENTS, segments
-from student_kit.raytrace_check import Traversal, parse_segments
-from student_kit.working_raytrace import candidates, working_raytraces
 
 KIT = "mapping_assignment_kit"
 STUDENT = f"{KIT}/mapping_assignment/mapping.py"
@@ -156,46 +156,56 @@ def test_the_probe_finds_a_raytrace_as_function_method_staticmethod_or_classmeth
         """
     )
     planted += method + "\n"
-    kit["grader/table.py"] += planted.encode("utf-8")
+    kit["mapkit/grader/outputs/table.py"] += planted.encode("utf-8")
     leaks = working_raytraces(kit, _traversals(stub_course)[: PROBE_SEGMENTS + 5])
     named = sorted(leak.split(": ")[1].partition(" returns ")[0] for leak in leaks)
     assert named == sorted(
         ["cells_on_line", "Walks.cells", "Walks.cells_static", "Walks.cells_class", "Walks.__private"]
     ), leaks
-    assert all(leak.startswith("grader/table.py:") and "working raytrace" in leak for leak in leaks)
+    assert all(leak.startswith("mapkit/grader/outputs/table.py:") and "working raytrace" in leak for leak in leaks)
 
 
 def test_the_probe_survives_a_function_that_never_returns(stub_course: dict[str, bytes]) -> None:
     kit = _in_kit(stub_course)
-    kit["grader/table.py"] += b"\n\ndef spins(a, b):\n    while True:\n        pass\n"
+    kit["mapkit/grader/outputs/table.py"] += b"\n\ndef spins(a, b):\n    while True:\n        pass\n"
     assert working_raytraces(kit, _traversals(stub_course)[:3]) == []
 
 
 def _repository_copy(tmp_path: Path) -> Path:
     copy = tmp_path / "repo"
     ignore = shutil.ignore_patterns("__pycache__")
-    for folder in ("mapping_assignment", "grader", "reference", "shipping", "student_kit", "testcases"):
+    for folder in ("mapping_assignment", "mapkit", "testcases"):
         shutil.copytree(REPO / folder, copy / folder, ignore=ignore)
     return copy
 
 
 def test_build_refuses_a_renamed_raytrace_naming_file_and_function(tmp_path: Path) -> None:
     repo = _repository_copy(tmp_path)
-    feedback = repo / "grader" / "feedback.py"
+    feedback = repo / "mapkit" / "grader" / "outputs" / "feedback.py"
     original = feedback.read_text(encoding="utf-8")
     feedback.write_text(original + RENAMED_RAYTRACE, encoding="utf-8")
     line = len(original.splitlines()) + 3  # RENAMED_RAYTRACE begins with two empty lines
     # The check's own traversal of before, under its old name, is caught as well.
-    check = repo / "student_kit" / "raytrace_check.py"
+    check = repo / "mapkit" / "student_kit" / "raytrace_check.py"
     check.write_text(
         check.read_text(encoding="utf-8") + RENAMED_RAYTRACE.replace("cells_on_line", "course_raytrace"),
         encoding="utf-8",
     )
     out = tmp_path / "kit.zip"
-    command = [sys.executable, "-m", "student_kit.build", "--raytrace", "stub", "--repo", str(repo), "--out", str(out)]
+    command = [
+        sys.executable,
+        "-m",
+        "mapkit.student_kit.build",
+        "--raytrace",
+        "stub",
+        "--repo",
+        str(repo),
+        "--out",
+        str(out),
+    ]
     finished = subprocess.run(command, cwd=REPO, capture_output=True, text=True, timeout=300, check=False)
     assert finished.returncode == 1, finished.stdout + finished.stderr
-    assert f"grader/feedback.py:{line}: cells_on_line returns the course's cells" in finished.stderr
+    assert f"mapkit/grader/outputs/feedback.py:{line}: cells_on_line returns the course's cells" in finished.stderr
     assert "mapping_assignment/raytrace_check.py:" in finished.stderr and ": course_raytrace returns" in finished.stderr
     assert "the RAYTRACE=stub kit must not ship one" in finished.stderr
     assert not out.exists()
@@ -255,4 +265,4 @@ def test_make_student_kit_passes_hints_to_the_build() -> None:
         check=False,
     )
     assert finished.returncode == 0, finished.stderr
-    assert "-m student_kit.build --raytrace stub --hints full" in finished.stdout
+    assert "-m mapkit.student_kit.build --raytrace stub --hints full" in finished.stdout

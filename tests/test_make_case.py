@@ -6,8 +6,8 @@ import json
 
 import pytest
 
-from mapping_assignment.case import load_case
-from mapping_assignment.scan_changes import CHANGES_NAME
+from mapkit.core.case import load_case
+from mapkit.core.scan_changes import CHANGES_NAME
 from scripts.make_case import main
 from scripts.simulate import find_world
 

@@ -1,8 +1,8 @@
-"""Every entry of ``reference/catalogue.py`` is a real mistake, and does what its description says.
+"""Every entry of ``mapkit/reference/catalogue.py`` is a real mistake, and does what its description says.
 
 Each entry has a proof: a tiny input built for it (``PROOFS``), on which the
-reference (``reference/mapping.py``) and the entry's variant of
-``reference/vectorized_mapping.py`` run in this process through the
+reference (``mapkit/reference/mapping.py``) and the entry's variant of
+``mapkit/reference/vectorized_mapping.py`` run in this process through the
 runner. Its test writes out by hand what each returns where they differ,
 and checks that they agree everywhere the description implies: a mistake
 in the update or the inflation never changes the final map, one in the
@@ -39,11 +39,11 @@ from catalogue_probes import (
 )
 from numpy.testing import assert_array_equal
 
-from mapping_assignment.case import MapParams, load_case
-from mapping_assignment.cells import FREE, OCCUPIED, UNKNOWN
-from mapping_assignment.course_log import ScanRecord
-from reference.catalogue import MISTAKES, CatalogueError, Mistake, Step, by_name, mistake_text
-from reference.fast import build_reference_maps
+from mapkit.core.case import MapParams, load_case
+from mapkit.core.cells import FREE, OCCUPIED, UNKNOWN
+from mapkit.core.course_log import ScanRecord
+from mapkit.reference.catalogue import MISTAKES, CatalogueError, Mistake, Step, by_name, mistake_text
+from mapkit.reference.fast import build_reference_maps
 
 PUBLIC = Path(__file__).resolve().parents[1] / "testcases" / "public"
 SMALL = map_params(8, 4)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from mapping_assignment.cells import C_SPACE, FREE, OCCUPIED, UNKNOWN
+from mapkit.core.cells import C_SPACE, FREE, OCCUPIED, UNKNOWN
 from mapping_assignment.nav2_map import (
     PIXEL_FREE,
     PIXEL_OCCUPIED,

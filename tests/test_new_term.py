@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 
 from conftest import REPO
-from grader.audit.catalogue import Entry
-from grader.audit.matrix import CaseColumn, Matrix, Outcome, Row
+from mapkit.grader.audit.catalogue import Entry
+from mapkit.grader.audit.matrix import CaseColumn, Matrix, Outcome, Row
 from scripts.make_testcases import CASES, compare_trees, course_specs
 from scripts.new_term import SUMMARY_NAME, TermError, TermSettings, main, write_term
 from scripts.term_record import RECORD_NAME, TermRecord, generate_term, read_record

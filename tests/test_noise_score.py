@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_array_equal
 
-from grader import config
-from grader.noise_score import NoiseBandError, near_cells, noise_points, score_noisy_map
+from mapkit.grader import config
+from mapkit.grader.levels.noise_score import NoiseBandError, near_cells, noise_points, score_noisy_map
 
 UNKNOWN, FREE, OCCUPIED, C_SPACE = -1, 0, -2, -128
 

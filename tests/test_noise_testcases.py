@@ -7,14 +7,14 @@ import pytest
 from numpy.testing import assert_array_equal
 
 from conftest import REPO
-from grader import config
-from grader.expected import read_expected
-from grader.noise_score import noise_points, score_noisy_map
-from grader.noise_truth import read_noise_truth
-from mapping_assignment.case import load_case
-from mapping_assignment.course_log import parse_log_text
-from reference.counting import ONE_HIT_RULE, build_counting_map
-from reference.fast import build_reference_maps
+from mapkit.core.case import load_case
+from mapkit.core.course_log import parse_log_text
+from mapkit.core.expected import read_expected
+from mapkit.grader import config
+from mapkit.grader.levels.noise_score import noise_points, score_noisy_map
+from mapkit.grader.levels.noise_truth import read_noise_truth
+from mapkit.reference.counting import ONE_HIT_RULE, build_counting_map
+from mapkit.reference.fast import build_reference_maps
 from scripts.make_noise_testcases import (
     NOISE_CASES,
     generate_noise_all,

@@ -9,10 +9,17 @@ import numpy as np
 import pytest
 from numpy.testing import assert_array_equal
 
-from grader.expected import ExpectedError
-from grader.noise_score import NoiseScore
-from grader.noise_truth import DYNAMIC_NAME, SCORES_NAME, TRUTH_NAME, NoiseBands, read_noise_truth, write_noise_truth
-from mapping_assignment.render import write_map_png
+from mapkit.core.expected import ExpectedError
+from mapkit.core.render import write_map_png
+from mapkit.grader.levels.noise_score import NoiseScore
+from mapkit.grader.levels.noise_truth import (
+    DYNAMIC_NAME,
+    SCORES_NAME,
+    TRUTH_NAME,
+    NoiseBands,
+    read_noise_truth,
+    write_noise_truth,
+)
 
 SCORE = NoiseScore(0.5, 0.75, 0.6, 0.9, 12, 3, 40, 30)
 BANDS = NoiseBands(SCORE, SCORE._replace(f1=0.85), SCORE._replace(f1=0.8))

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from conftest import REFERENCE, STAGES
-from mapping_assignment.render import read_map_png
+from mapkit.core.render import read_map_png
 from mapping_assignment.run_command import main
 
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from conftest import REPO, make_record
-from mapping_assignment.case import Case, MapParams
+from mapkit.core.case import Case, MapParams
 from scripts.make_testcases import simulate_case
 from scripts.procedural import Candidate, Refusal, draw_candidate, edge_coverage
 from scripts.procedural.candidates import LASERS, increment_slip
@@ -147,7 +147,7 @@ def test_planted_public_waypoints_are_refused(public) -> None:
 
 
 def test_a_planted_public_run_is_refused_by_its_poses(public) -> None:
-    from mapping_assignment.case import load_case
+    from mapkit.core.case import load_case
 
     poses = case_poses(load_case(REPO / "testcases" / "public" / "square_room"))
     jitter = np.random.default_rng(0).normal(0.0, 0.01, poses.shape)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import re
 import shlex
 import subprocess
@@ -11,8 +12,8 @@ import numpy as np
 import pytest
 
 from conftest import REPO
-from grader.config import POINTS_PER_CASE
-from mapping_assignment.cells import FREE, OCCUPIED
+from mapkit.core.cells import FREE, OCCUPIED
+from mapkit.grader.config import POINTS_PER_CASE
 from mapping_assignment.nav2_map import save_map
 from scripts.simulate.map_server import load_map_server_map
 
@@ -25,14 +26,22 @@ PY = sys.executable
 # Commands run by another test: (that test, the code it calls, which is what the Makefile target runs too).
 COVERED_ELSEWHERE = {
     "make check": (".ci/run", "make check", "-m pytest"),
-    "make grade": ("tests/test_grader_cli.py", "from grader.cli import main", "-m grader grade"),
+    "make grade": ("tests/test_grader_cli.py", "from mapkit.grader.cli import main", "-m mapkit.grader grade"),
     "make testcases": ("tests/test_testcases.py", "from scripts.make_testcases import", "-m scripts.make_testcases"),
-    "make student-kit": ("tests/test_student_kit.py", '"-m", "student_kit.build"', "-m student_kit.build"),
-    "make gradescope": ("tests/test_gradescope.py", "from gradescope.build import", "-m gradescope.build"),
-    "make kattis": ("tests/test_kattis.py", "from kattis.build import", "-m kattis.build"),
+    "make student-kit": (
+        "tests/test_student_kit.py",
+        '"-m", "mapkit.student_kit.build"',
+        "-m mapkit.student_kit.build",
+    ),
+    "make gradescope": (
+        "tests/test_gradescope.py",
+        "from mapkit.gradescope.build import",
+        "-m mapkit.gradescope.build",
+    ),
+    "make kattis": ("tests/test_kattis.py", "from mapkit.kattis.build import", "-m mapkit.kattis.build"),
     "make kattis-check": ("tests/test_kattis.py", '"problemtools.verifyproblem"', "-m problemtools.verifyproblem"),
     "make bench": ("tests/test_bench.py", "from bench.run import main", "-m bench.run"),
-    "make audit": ("tests/test_audit.py", 'main(["audit"', "-m grader audit"),
+    "make audit": ("tests/test_audit.py", 'main(["audit"', "-m mapkit.grader audit"),
     "make new-term": ("tests/test_new_term.py", "from scripts.new_term import", "-m scripts.new_term"),
     "make case": ("tests/test_make_case.py", "from scripts.make_case import", "-m scripts.make_case"),
     # Installing a new term's set: the command new_term prints, which its test checks.
@@ -67,7 +76,9 @@ def readme_commands() -> list[str]:
 
 def run(command: str, cwd=REPO) -> subprocess.CompletedProcess[str]:
     words = shlex.split(command.replace(".venv/bin/python", PY))
-    return subprocess.run(words, cwd=cwd, capture_output=True, text=True, timeout=300, check=False)
+    # scripts/ is imported from the checkout, never installed: run elsewhere, the command finds it there.
+    environment = {**os.environ, "PYTHONPATH": str(REPO)}
+    return subprocess.run(words, cwd=cwd, env=environment, capture_output=True, text=True, timeout=300, check=False)
 
 
 def test_every_readme_command_is_run_here_or_covered():
@@ -87,14 +98,14 @@ RUN_HERE = [
     "make test",
     "make run",
     "make run CASE=testcases/public/odd_ranges_half_turn",
-    ".venv/bin/python -m grader grade mapping_assignment/mapping.py --suite public --feedback feedback",
+    ".venv/bin/python -m mapkit.grader grade mapping_assignment/mapping.py --suite public --feedback feedback",
     ".venv/bin/python -m scripts.simulate office -o run.txt --bag run.bag --seed 7",
     ".venv/bin/python -m scripts.bag2txt run.bag -o run2.txt",
-    ".venv/bin/python -m grader sandbox-check",
+    ".venv/bin/python -m mapkit.grader sandbox-check",
     "make run BAG=1 SAVE_MAP=1",
     ".venv/bin/python -m mapping_assignment testcases/public/square_room --bag run.bag",
     '.venv/bin/python -m scripts.simulate lab.yaml --waypoints="0,0 1,0.5" -o lab.txt',
-    ".venv/bin/python -m grader grade mapping_assignment/mapping.py --suite noise --feedback feedback",
+    ".venv/bin/python -m mapkit.grader grade mapping_assignment/mapping.py --suite noise --feedback feedback",
 ]
 # Commands for a machine with ROS 2, which this one cannot run: each opens the file named here, which
 # test_readme_make_run_writes_the_files_ros_opens checks that `make run BAG=1 SAVE_MAP=1` writes.
@@ -105,7 +116,7 @@ ROS_SIDE = {
     ),
 }
 # Usage lines that show a command's options rather than one to type.
-DOCUMENTED_SYNTAX = {".venv/bin/python -m grader grade SUBMISSION..."}
+DOCUMENTED_SYNTAX = {".venv/bin/python -m mapkit.grader grade SUBMISSION..."}
 
 
 @pytest.mark.parametrize("case", ["square_room", "odd_ranges_half_turn"])

@@ -6,10 +6,10 @@ import numpy as np
 from numpy.testing import assert_array_equal
 from PIL import Image
 
-from mapping_assignment.case import load_case
-from mapping_assignment.cells import OCCUPIED
-from mapping_assignment.render import read_map_png
-from reference.counting import build_counting_map
+from mapkit.core.case import load_case
+from mapkit.core.cells import OCCUPIED
+from mapkit.core.render import read_map_png
+from mapkit.reference.counting import build_counting_map
 from scripts.readme_pictures import CASE, PICTURE, noise_picture
 
 

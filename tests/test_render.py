@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from mapping_assignment.cells import OTHER_COLOUR
-from mapping_assignment.render import (
+from mapkit.core.cells import OTHER_COLOUR
+from mapkit.core.render import (
     MAX_PICTURE_CELLS,
     cells_to_rgb,
     read_map_png,

@@ -20,18 +20,18 @@ from replay_cases import (
 )
 
 from conftest import REFERENCE, REPO, STUB
-from grader.cli import main as grader_main
-from grader.expected import read_expected
-from grader.feedback import first_difference_detail
-from grader.grading import GradeSettings, grade_case
-from grader.results import CheckName
-from grader.submissions import find_submissions
-from grader.suite import load_cases
-from mapping_assignment.case import load_case
+from mapkit.core.case import load_case
+from mapkit.core.expected import read_expected
+from mapkit.core.scan_changes import ChangeRecorder
+from mapkit.grader.cli import main as grader_main
+from mapkit.grader.judge.grading import GradeSettings, grade_case
+from mapkit.grader.judge.results import CheckName
+from mapkit.grader.outputs.feedback import first_difference_detail
+from mapkit.grader.submissions import find_submissions
+from mapkit.grader.suite import load_cases
 from mapping_assignment.replay import MAX_RECORDED_CHANGES, ReplayInput, ReplayRecorder, replay_html
 from mapping_assignment.run_command import main as run_main
 from mapping_assignment.runner import run_case
-from mapping_assignment.scan_changes import ChangeRecorder
 from mapping_assignment.submission import load_submission, make_mapping
 
 LIMITS = ["--cpu-limit", "5", "--wall-limit", "10", "--jobs", "2"]

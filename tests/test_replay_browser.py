@@ -24,8 +24,8 @@ from grader_cases import SMALL_PARAMS, reference_variant, small_records, write_c
 from replay_cases import ROUND_FOR_INT, edge_records, write_public_case
 
 from conftest import REFERENCE
-from grader.expected import read_expected
-from mapping_assignment.case import load_case
+from mapkit.core.case import load_case
+from mapkit.core.expected import read_expected
 from mapping_assignment.run_command import main as run_main
 from mapping_assignment.runner import run_case
 from mapping_assignment.submission import load_submission, make_mapping

@@ -31,10 +31,10 @@ from rosbags.rosbag1 import Reader as Ros1Reader
 from rosbags.typesys import Stores, get_typestore
 
 from conftest import REFERENCE, REPO, make_record
-from mapping_assignment.case import MapParams, load_case, params_to_json
-from mapping_assignment.cells import OCCUPIED
-from mapping_assignment.course_log import ScanRecord, write_log
-from mapping_assignment.render import read_map_png
+from mapkit.core.case import MapParams, load_case, params_to_json
+from mapkit.core.cells import OCCUPIED
+from mapkit.core.course_log import ScanRecord, write_log
+from mapkit.core.render import read_map_png
 from mapping_assignment.ros_cells import to_ros_values
 from mapping_assignment.run_command import main
 

@@ -10,10 +10,10 @@ import pytest
 from grader_cases import TEST_LIMITS, reference_variant, small_records, write_case
 
 from conftest import REFERENCE, REPO
-from grader.cli import main as grader_main
-from grader.config import POINTS_PER_CASE
-from mapping_assignment.case import CaseError, find_case
-from mapping_assignment.render import read_map_png
+from mapkit.core.case import CaseError, find_case
+from mapkit.core.render import read_map_png
+from mapkit.grader.cli import main as grader_main
+from mapkit.grader.config import POINTS_PER_CASE
 from mapping_assignment.run_command import PARTIAL_MAP
 from mapping_assignment.run_command import main as run_main
 
@@ -92,6 +92,6 @@ def test_make_test_with_a_case_grades_that_case_alone() -> None:
     assert recipe("test", "CASE=square_room").endswith("--cases square_room")
     assert recipe("test").endswith("--suite public")
     assert "--scans 7" in recipe("run", "CASE=square_room", "SCANS=7")
-    kit = (REPO / "student_kit" / "kit_files" / "Makefile").read_text(encoding="utf-8")
+    kit = (REPO / "mapkit" / "student_kit" / "kit_files" / "Makefile").read_text(encoding="utf-8")
     assert "$(if $(filter command line environment,$(origin CASE)),--cases $(CASE),--suite public)" in kit
     assert "$(if $(SCANS),--scans $(SCANS))" in kit

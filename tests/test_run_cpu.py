@@ -1,4 +1,4 @@
-"""grader.run_cpu: the CPU time of every process of a run, the dead ones included."""
+"""mapkit.grader.sandbox.run_cpu: the CPU time of every process of a run, the dead ones included."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import signal
 import subprocess
 import sys
 
-from grader.run_cpu import RunCpu
+from mapkit.grader.sandbox.run_cpu import RunCpu
 
 # Three children that each use 0.3 s of CPU and then wait; once they all have, the parent prints their pids.
 BURNERS = """

@@ -1,4 +1,4 @@
-"""grader.run_phases and its users: a submission's hidden runs never overlap its visible ones.
+"""mapkit.grader.judge.run_phases and its users: a submission's hidden runs never overlap its visible ones.
 
 The property is checked on the intervals the runs were recorded in (a
 shared counter of starts and ends, never the clock): for every hidden run
@@ -18,13 +18,13 @@ import pytest
 from grader_cases import TEST_LIMITS, write_suite
 
 from conftest import REFERENCE
-from grader import batch
-from grader.batch import grade_class
-from grader.grading import GradeSettings
-from grader.jail import SandboxMode
-from grader.run_phases import PhasedRuns, RunTask
-from grader.submissions import find_submissions
-from grader.suite import find_case_paths, load_cases
+from mapkit.grader import batch
+from mapkit.grader.batch import grade_class
+from mapkit.grader.judge.grading import GradeSettings
+from mapkit.grader.judge.run_phases import PhasedRuns, RunTask
+from mapkit.grader.sandbox.jail import SandboxMode
+from mapkit.grader.submissions import find_submissions
+from mapkit.grader.suite import find_case_paths, load_cases
 
 
 class Interval(NamedTuple):

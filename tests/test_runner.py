@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from conftest import REFERENCE, REPO, STUB, make_record
-from mapping_assignment.case import load_case
-from mapping_assignment.cells import CELL_COLOURS as COLOURS
-from mapping_assignment.course_log import write_log
-from mapping_assignment.render import read_map_png
+from mapkit.core.case import load_case
+from mapkit.core.cells import CELL_COLOURS as COLOURS
+from mapkit.core.course_log import write_log
+from mapkit.core.render import read_map_png
 from mapping_assignment.run_command import main
 from mapping_assignment.runner import run_case
 from mapping_assignment.submission import load_submission, make_mapping

@@ -20,15 +20,15 @@ import pytest
 from grader_cases import TEST_LIMITS, small_records, wait_until_the_run_left_nothing, write_case
 
 from conftest import REPO
-from grader.batch import grade_class, secret_paths_for
-from grader.grading import GradeSettings
-from grader.jail import SandboxMode, choose_mode
-from grader.sandbox import PACKAGE_ROOT
-from grader.sandbox_probes import LEAK_PROBE, PROBE_STUB, SPINNERS_PROBE, USERNS_PROBE
-from grader.seccomp_filter import syscall_number
-from grader.submissions import find_submissions
-from grader.suite import GradingCase, load_cases
-from grader.verdict import Verdict
+from mapkit.core.verdict import Verdict
+from mapkit.grader.batch import grade_class, secret_paths_for
+from mapkit.grader.judge.grading import GradeSettings
+from mapkit.grader.sandbox.jail import SandboxMode, choose_mode
+from mapkit.grader.sandbox.probes import LEAK_PROBE, PROBE_STUB, SPINNERS_PROBE, USERNS_PROBE
+from mapkit.grader.sandbox.run import PACKAGE_ROOT
+from mapkit.grader.sandbox.seccomp_filter import syscall_number
+from mapkit.grader.submissions import find_submissions
+from mapkit.grader.suite import GradingCase, load_cases
 
 AS_ROOT = os.geteuid() == 0
 JAIL = choose_mode("auto", PACKAGE_ROOT).mode is SandboxMode.BUBBLEWRAP
@@ -102,10 +102,10 @@ GRADE_ONCE = """
 import json, sys
 sys.path.insert(0, sys.argv[1])
 from pathlib import Path
-from grader.jail import SandboxMode
-from grader.limits import Limits
-from grader.sandbox import SubmissionFiles, run_in_sandbox
-from mapping_assignment.case import load_case
+from mapkit.grader.sandbox.jail import SandboxMode
+from mapkit.grader.sandbox.limits import Limits
+from mapkit.grader.sandbox.run import SubmissionFiles, run_in_sandbox
+from mapkit.core.case import load_case
 case = load_case(Path(sys.argv[2]))
 files = SubmissionFiles("mapping.py", (("mapping.py", Path(sys.argv[3]).read_bytes()),))
 cells = case.params.width * case.params.height

@@ -24,16 +24,16 @@ import pytest
 from grader_cases import GOLDEN, TEST_LIMITS, small_records, write_case
 
 from conftest import REFERENCE, REPO
-from grader.batch import grade_class, secret_paths_for
-from grader.cli import main
-from grader.feedback import write_pictures
-from grader.grading import GradeSettings, grade_case
-from grader.jail import SandboxMode, choose_mode
-from grader.limits import Limits
-from grader.results import CaseResult
-from grader.sandbox import PACKAGE_ROOT, SandboxError, refuse_readable_secrets
-from grader.sandbox_check import leftover_processes
-from grader.sandbox_probes import (
+from mapkit.core.verdict import Verdict
+from mapkit.grader.batch import grade_class, secret_paths_for
+from mapkit.grader.cli import main
+from mapkit.grader.judge.grading import GradeSettings, grade_case
+from mapkit.grader.judge.results import CaseResult
+from mapkit.grader.outputs.feedback import write_pictures
+from mapkit.grader.sandbox.check import leftover_processes
+from mapkit.grader.sandbox.jail import SandboxMode, choose_mode
+from mapkit.grader.sandbox.limits import Limits
+from mapkit.grader.sandbox.probes import (
     DISK_PROBE,
     FILES_PROBE,
     IPC_READER,
@@ -44,9 +44,9 @@ from grader.sandbox_probes import (
     SABOTEUR_PROBE,
     SECRET_NAMES,
 )
-from grader.submissions import find_submissions
-from grader.suite import GradingCase, load_cases
-from grader.verdict import Verdict
+from mapkit.grader.sandbox.run import PACKAGE_ROOT, SandboxError, refuse_readable_secrets
+from mapkit.grader.submissions import find_submissions
+from mapkit.grader.suite import GradingCase, load_cases
 
 AS_ROOT = os.geteuid() == 0
 JAIL = choose_mode("auto", PACKAGE_ROOT).mode is SandboxMode.BUBBLEWRAP
@@ -147,8 +147,8 @@ def test_walk_of_the_whole_disk_reads_nothing_secret(
         for path in [outside, *outside.rglob("*")]:
             path.chmod(0o755 if path.is_dir() else 0o644)
         targets = [
-            REPO / "reference" / "mapping.py",
-            REPO / "reference" / "fast.py",
+            REPO / "mapkit" / "reference" / "mapping.py",
+            REPO / "mapkit" / "reference" / "fast.py",
             cases[1].case.path / "expected" / "c_map.png",
             cases[0].case.path / "case.txt",
             outside / "secret" / "expected" / "c_map.png",
@@ -173,7 +173,7 @@ def _check_walk(result: CaseResult, mode: SandboxMode, cases: list[GradingCase],
         ours = [line for line in found if str(cases[0].case.path.parents[1]) in line]
         assert ours == [], ours
         with pytest.raises(SandboxError, match="refusing to grade"):
-            refuse_readable_secrets([str(REPO / "grader"), str(outside)])
+            refuse_readable_secrets([str(REPO / "mapkit" / "grader"), str(outside)])
         return
     assert found == [], found
 
@@ -325,7 +325,7 @@ def test_the_cli_refuses_the_dedicated_uid_mode_while_secrets_are_readable(
 ) -> None:
     if not AS_ROOT:
         pytest.skip("the dedicated-uid mode needs root")
-    if not os.stat(REPO / "grader").st_mode & 0o004:
+    if not os.stat(REPO / "mapkit" / "grader").st_mode & 0o004:
         pytest.skip("this repository is not readable to others here")
     case = str(cases[0].case.path)
     assert main(["grade", str(REFERENCE), "--cases", case, "--sandbox", "dedicated-uid"]) == 2

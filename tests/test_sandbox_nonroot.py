@@ -22,11 +22,11 @@ import pytest
 from grader_cases import write_suite
 
 from conftest import REFERENCE, REPO
-from grader.config import POINTS_PER_CASE
-from grader.jail import SandboxMode, choose_mode
-from grader.sandbox import PACKAGE_ROOT
-from grader.sandbox_probes import PROBE_STUB, SABOTEUR_PROBE
-from grader.uid_sandbox import processes_of
+from mapkit.grader.config import POINTS_PER_CASE
+from mapkit.grader.sandbox.jail import SandboxMode, choose_mode
+from mapkit.grader.sandbox.probes import PROBE_STUB, SABOTEUR_PROBE
+from mapkit.grader.sandbox.run import PACKAGE_ROOT
+from mapkit.grader.sandbox.uid_sandbox import processes_of
 
 AS_ROOT = os.geteuid() == 0
 JAIL = choose_mode("auto", PACKAGE_ROOT).mode is SandboxMode.BUBBLEWRAP
@@ -86,7 +86,7 @@ def shared() -> Iterator[Path]:
 @pytest.mark.skipif(not JAIL, reason="bubblewrap cannot run here")
 def test_sandbox_check_passes_as_an_ordinary_user() -> None:
     uid = _user()
-    finished = as_user(uid, ["-m", "grader", "sandbox-check"], {})
+    finished = as_user(uid, ["-m", "mapkit.grader", "sandbox-check"], {})
     assert finished.returncode == 0, finished.stdout + finished.stderr
     assert "mode bubblewrap, not root" in finished.stdout and "0 fail" in finished.stdout
     rows = {line.split("  ")[1].strip(): line for line in finished.stdout.splitlines() if line.startswith("  ")}
@@ -103,7 +103,7 @@ def test_sandbox_check_passes_as_an_ordinary_user() -> None:
 def test_a_classmate_after_a_saboteur_gets_every_point_when_an_ordinary_user_grades(shared: Path) -> None:
     uid = _user()
     record = shared / f"class_{uid}.json"
-    argv = ["-m", "grader", "grade", str(shared / "class"), "--testcases", str(shared / "testcases")]
+    argv = ["-m", "mapkit.grader", "grade", str(shared / "class"), "--testcases", str(shared / "testcases")]
     finished = as_user(uid, [*argv, "--jobs", "2", "--json", str(record), "--cpu-limit", "3"], {})
     assert finished.returncode == 0, finished.stdout + finished.stderr
     saboteur, honest = json.loads(record.read_text())
@@ -116,7 +116,16 @@ def test_a_classmate_after_a_saboteur_gets_every_point_when_an_ordinary_user_gra
 def test_without_any_sandbox_an_ordinary_user_grades_public_cases_only(shared: Path) -> None:
     uid = _user()
     record = shared / f"unsandboxed_{uid}.json"
-    argv = ["-m", "grader", "grade", str(REFERENCE), "--testcases", str(shared / "testcases"), "--json", str(record)]
+    argv = [
+        "-m",
+        "mapkit.grader",
+        "grade",
+        str(REFERENCE),
+        "--testcases",
+        str(shared / "testcases"),
+        "--json",
+        str(record),
+    ]
     finished = as_user(uid, [*argv, "--cpu-limit", "3"], {"GRADER_SANDBOX": "unsandboxed"})
     assert finished.returncode == 0, finished.stdout + finished.stderr
     public, hidden = json.loads(record.read_text())["cases"]

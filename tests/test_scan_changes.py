@@ -13,11 +13,10 @@ import pytest
 from grader_cases import SMALL_PARAMS, small_records
 
 from conftest import REFERENCE, make_record
-from grader.expected import ExpectedError, read_expected, write_expected
-from mapping_assignment.case import MapParams, load_case
-from mapping_assignment.course_log import write_log
-from mapping_assignment.runner import run_case
-from mapping_assignment.scan_changes import (
+from mapkit.core.case import MapParams, load_case
+from mapkit.core.course_log import write_log
+from mapkit.core.expected import ExpectedError, read_expected, write_expected
+from mapkit.core.scan_changes import (
     CHANGES_NAME,
     ChangeRecorder,
     ChangesError,
@@ -29,8 +28,9 @@ from mapping_assignment.scan_changes import (
     parse_changes_json,
     read_changes,
 )
+from mapkit.reference.outputs import compute_expected
+from mapping_assignment.runner import run_case
 from mapping_assignment.submission import load_submission, make_mapping
-from reference.outputs import compute_expected
 from scripts.reference_changes import reference_changes
 
 

@@ -1,4 +1,4 @@
-"""grader.seccomp_filter: each denied call fails with EPERM in a process that loaded it; the rest still work."""
+"""The seccomp filter: each denied call fails with EPERM in a process that loaded it; the rest still work."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import sys
 import pytest
 
 from conftest import REPO
-from grader.seccomp_filter import program, syscall_number
+from mapkit.grader.sandbox.seccomp_filter import program, syscall_number
 
 needs_known_machine = pytest.mark.skipif(program(True) is None, reason="the filter knows x86-64 and arm64 only")
 
@@ -17,7 +17,7 @@ needs_known_machine = pytest.mark.skipif(program(True) is None, reason="the filt
 TRY_CALLS = """
 import ctypes, errno, json, os, sys
 sys.path.insert(0, sys.argv[1])
-from grader.seccomp_filter import install, join_fresh_session_keyring, program, syscall_number
+from mapkit.grader.sandbox.seccomp_filter import install, join_fresh_session_keyring, program, syscall_number
 said = {"keyring": join_fresh_session_keyring()}
 install(program(with_keyctl=sys.argv[2] == "all"))
 libc = ctypes.CDLL(None, use_errno=True)

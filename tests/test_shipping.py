@@ -1,4 +1,4 @@
-"""The file selector of every build (``shipping.closure``), on small repositories made in ``tmp_path``."""
+"""The file selector of every build (``mapkit.shipping.closure``), on small repositories made in ``tmp_path``."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ from pathlib import Path, PurePosixPath
 
 import pytest
 
-from shipping.closure import ClosureError, module_closure
-from shipping.never_shipped import SOLUTIONS
+from mapkit.shipping.closure import ClosureError, module_closure
+from mapkit.shipping.never_shipped import SOLUTIONS
 
 
 def make_repository(root: Path, files: dict[str, str]) -> Path:
@@ -23,8 +23,9 @@ BASE = {
     "kit/run.py": "import json\nfrom . import shared\n",
     "kit/shared.py": "import numpy as np\n",
     "kit/unused.py": "",
-    "reference/__init__.py": "",
-    "reference/fast.py": "",
+    "mapkit/__init__.py": "",
+    "mapkit/reference/__init__.py": "",
+    "mapkit/reference/fast.py": "",
 }
 
 
@@ -38,26 +39,30 @@ def test_closure_holds_what_the_entries_import_and_their_packages(tmp_path: Path
 @pytest.mark.parametrize(
     "source",
     [
-        "from reference.fast import maps\n",
-        "def later():\n    from reference import fast\n",
-        "def later():\n    import reference.fast\n",
+        "from mapkit.reference.fast import maps\n",
+        "def later():\n    from mapkit.reference import fast\n",
+        "def later():\n    import mapkit.reference.fast\n",
     ],
     ids=["at_module_level", "from_inside_a_function", "import_inside_a_function"],
 )
 def test_closure_refuses_a_solution_wherever_it_is_imported(tmp_path: Path, source: str) -> None:
     repo = make_repository(tmp_path, {**BASE, "kit/run.py": source})
-    with pytest.raises(ClosureError, match=r"kit/run\.py:\d: imports reference.*nothing under reference/ may ship"):
+    with pytest.raises(
+        ClosureError, match=r"kit/run\.py:\d: imports mapkit\.reference.*nothing under mapkit/reference/ may ship"
+    ):
         module_closure(["kit.run"], repo, ())
 
 
 def test_closure_takes_a_solution_only_where_the_build_allows_it(tmp_path: Path) -> None:
-    repo = make_repository(tmp_path, {**BASE, "kit/run.py": "from reference import fast\n"})
+    repo = make_repository(tmp_path, {**BASE, "kit/run.py": "from mapkit.reference import fast\n"})
     files = module_closure(["kit.run"], repo, (), allowed=(SOLUTIONS,))
-    assert PurePosixPath("reference/fast.py") in files
+    assert PurePosixPath("mapkit/reference/fast.py") in files
 
 
 def test_closure_ignores_imports_only_a_type_checker_runs(tmp_path: Path) -> None:
-    source = "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    import reference.fast\n    import pandas\n"
+    source = (
+        "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    import mapkit.reference.fast\n    import pandas\n"
+    )
     repo = make_repository(tmp_path, {**BASE, "kit/run.py": source})
     assert sorted(map(str, module_closure(["kit.run"], repo, ()))) == ["kit/__init__.py", "kit/run.py"]
 

@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from mapping_assignment.course_log import format_record, parse_log
+from mapkit.core.course_log import format_record, parse_log
 from scripts.simulate.cli import main
 
 SHORT = ["--duration", "2"]

@@ -8,7 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from mapping_assignment.case import COURSE_PARAMS, MapParams
+from mapkit.core.case import COURSE_PARAMS, MapParams
 from scripts.recording import pair_scans
 from scripts.simulate import (
     ScanConfig,

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from mapping_assignment.course_log import parse_log
+from mapkit.core.course_log import parse_log
 from scripts.simulate import NOISY_WORLDS_DIR, SurfaceKind, WorldError, load_world, plan_motion
 from scripts.simulate.cli import main
 from scripts.simulate.raycast import _segment_distance, inside_solid

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from conftest import OFFICIAL, REFERENCE
-from mapping_assignment.case import COURSE_PARAMS, Case
-from mapping_assignment.course_log import format_float, parse_log
+from mapkit.core.case import COURSE_PARAMS, Case
+from mapkit.core.course_log import format_float, parse_log
 from mapping_assignment.runner import run_case
 from mapping_assignment.submission import load_submission, make_mapping
 from scripts.recording import pair_scans

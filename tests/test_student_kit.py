@@ -1,9 +1,9 @@
-"""The student kit (``python -m student_kit.build``): its contents, its secrets, and make test in the unzipped kit.
+"""The student kit (``mapkit.student_kit.build``): its contents, its secrets, and make test in the unzipped kit.
 
 The kit's ``make`` targets run with ``VENV=`` pointing at a fresh
 environment that sees the repository venv's numpy and Pillow through a
 ``.pth`` line but not its editable install of this repository (the finder
-that install adds would quietly supply ``reference.fast`` from the
+that install adds would quietly supply ``mapkit.reference.fast`` from the
 repository): so the modules that run are the kit's own copies, which
 ``test_kit_runs_its_own_copies_and_cannot_import_the_reference`` checks.
 """
@@ -27,12 +27,12 @@ import PIL
 import pytest
 
 from conftest import REFERENCE, REPO, STUB
-from grader.config import C_POINTS, E_POINTS, NOISE_POINTS_PER_CASE, POINTS_PER_CASE
-from mapping_assignment.cells import CELL_COLOURS as COLOURS
-from mapping_assignment.cells import FALSE_OCCUPIED_COLOUR, MISSED_WALL_COLOUR, TRAIL_COLOUR
+from mapkit.core.cells import CELL_COLOURS as COLOURS
+from mapkit.core.cells import FALSE_OCCUPIED_COLOUR, MISSED_WALL_COLOUR, TRAIL_COLOUR
+from mapkit.grader.config import C_POINTS, E_POINTS, NOISE_POINTS_PER_CASE, POINTS_PER_CASE
 
 KIT = "mapping_assignment_kit"
-FAST_REFERENCE = REPO / "reference" / "fast.py"
+FAST_REFERENCE = REPO / "mapkit" / "reference" / "fast.py"
 PUBLIC = sorted(p.name for p in (REPO / "testcases" / "public").iterdir() if (p / "case.txt").is_file())
 NOISE_PUBLIC = sorted(p.name for p in (REPO / "testcases" / "noise_public").iterdir() if (p / "case.txt").is_file())
 HIDDEN = REPO / "testcases" / "hidden"
@@ -51,12 +51,8 @@ SOLUTION_LINES = (
 MAPPING_ASSIGNMENT = [
     "__init__.py",
     "__main__.py",
-    "atomic_write.py",
     "bag_errors.py",
-    "case.py",
-    "cells.py",
     "course_imports.py",
-    "course_log.py",
     "first_difference.py",
     "grid_map.py",
     "local/__init__.py",
@@ -68,7 +64,6 @@ MAPPING_ASSIGNMENT = [
     "mapping.py",
     "messages.py",
     "nav2_map.py",
-    "render.py",
     "replay.py",
     "replay_template.html",
     "ros_bag.py",
@@ -76,28 +71,43 @@ MAPPING_ASSIGNMENT = [
     "ros_outputs.py",
     "run_bag.py",
     "run_command.py",
-    "run_facts.py",
     "runner.py",
-    "scan_changes.py",
     "scan_geometry.py",
     "scan_report.py",
     "submission.py",
 ]
-GRADER = [
+KIT_LIBRARY = [
     "__init__.py",
-    "__main__.py",
+    *(f"core/{name}.py" for name in "__init__ atomic_write case cells course_log expected protocol render".split()),
+    *(f"core/{name}.py" for name in "run_facts scan_changes verdict".split()),
+    *(f"grader/{name}.py" for name in "__init__ __main__ batch cli config course_cases submissions suite".split()),
     *(
-        f"{name}.py"
+        f"grader/sandbox/{name}.py"
         for name in (
-            "cli config scoring child child_limits sandbox jail cgroup uid_sandbox sandbox_check "
-            "sandbox_probes limits protocol monitor feedback report results suite submissions grading batch verdict "
-            "expected gradescope_results child_pool noise_feedback noise_grading noise_score noise_truth run_judging "
-            "captured_output difference_pictures run_failure scan_watch table course_cases run_phases run_cpu "
-            "safe_text seccomp_filter sandbox_check_channels uid_claims"
+            "__init__ captured_output cgroup check check_channels child child_limits child_pool jail limits monitor "
+            "probes run run_cpu scan_watch seccomp_filter uid_claims uid_sandbox"
         ).split()
     ),
-    # The audit's command comes along with the grader's; without reference/ it says the audit is the staff's.
-    *(f"audit/{name}.py" for name in "__init__ catalogue command errors findings matrix report".split()),
+    *(
+        f"grader/judge/{name}.py"
+        for name in "__init__ grading results run_failure run_judging run_phases scoring".split()
+    ),
+    *(f"grader/levels/{name}.py" for name in "__init__ noise_grading noise_score noise_truth".split()),
+    *(
+        f"grader/outputs/{name}.py"
+        for name in (
+            "__init__",
+            "difference_pictures",
+            "feedback",
+            "gradescope_results",
+            "noise_feedback",
+            "report",
+            "safe_text",
+            "table",
+        )
+    ),
+    # The audit's command comes along with the grader's; without mapkit/reference/ it says the audit is the staff's.
+    *(f"grader/audit/{name}.py" for name in "__init__ catalogue command errors findings matrix report".split()),
 ]
 CASE_FILES = ["case.txt", "case.json", "description.txt", *(f"expected/{name}" for name in ("e_map.png", "c_map.png"))]
 CASE_FILES += ["expected/c_inflated_map.png", "expected/touched_bounds.json", "expected/scan_changes.json"]
@@ -114,7 +124,7 @@ NETWORK_TROUBLE = (
 
 
 def build(*args: object) -> subprocess.CompletedProcess[str]:
-    command = [sys.executable, "-m", "student_kit.build", *(str(arg) for arg in args)]
+    command = [sys.executable, "-m", "mapkit.student_kit.build", *(str(arg) for arg in args)]
     return subprocess.run(command, cwd=REPO, capture_output=True, text=True, timeout=120, check=False)
 
 
@@ -173,7 +183,7 @@ def entries(archive: Path) -> dict[str, bytes]:
 
 def test_kit_holds_exactly_the_allow_list(given_zip: Path, stub_zip: Path) -> None:
     expected = {f"mapping_assignment/{name}" for name in MAPPING_ASSIGNMENT}
-    expected |= {f"grader/{name}" for name in GRADER}
+    expected |= {f"mapkit/{name}" for name in KIT_LIBRARY}
     expected |= {f"testcases/public/{case}/{name}" for case in PUBLIC for name in CASE_FILES}
     expected |= {f"testcases/noise_public/{case}/{name}" for case in NOISE_PUBLIC for name in NOISE_CASE_FILES}
     expected |= {"README.md", "Makefile", "requirements.txt", ".gitignore", "testcases/course_cases.json"}
@@ -223,10 +233,10 @@ def test_kit_runs_its_own_copies_and_cannot_import_the_reference(
     probe = textwrap.dedent(
         """
         import importlib, json
-        import grader.cli, grader.child, mapping_assignment.runner
-        names = ("grader", "mapping_assignment", "grader.cli")
+        import mapkit.grader.cli, mapkit.grader.sandbox.child, mapping_assignment.runner
+        names = ("mapkit", "mapping_assignment", "mapkit.grader.cli")
         found = {name: importlib.import_module(name).__file__ for name in names}
-        for secret in ("reference.fast", "reference.mapping"):
+        for secret in ("mapkit.reference.fast", "mapkit.reference.mapping"):
             try:
                 importlib.import_module(secret)
                 found[secret] = "imported"
@@ -239,8 +249,8 @@ def test_kit_runs_its_own_copies_and_cannot_import_the_reference(
         [str(kit_venv / "bin" / "python"), "-c", probe], cwd=kit, capture_output=True, text=True, check=True
     )
     found = json.loads(finished.stdout)
-    assert found["reference.fast"] == found["reference.mapping"] == "missing"
-    for name in ("grader", "mapping_assignment", "grader.cli"):
+    assert found["mapkit.reference.fast"] == found["mapkit.reference.mapping"] == "missing"
+    for name in ("mapkit", "mapping_assignment", "mapkit.grader.cli"):
         assert Path(found[name]).resolve().is_relative_to(kit.resolve()), found
 
 
@@ -383,14 +393,16 @@ def test_kit_requirements_are_the_repository_dependencies_without_rosbags() -> N
     tomllib = pytest.importorskip("tomllib", reason="tomllib is in the standard library from Python 3.11")
     project = tomllib.loads((REPO / "pyproject.toml").read_text(encoding="utf-8"))["project"]
     wanted = [dependency for dependency in project["dependencies"] if not dependency.startswith(NOT_IN_THE_KIT)]
-    lines = (REPO / "student_kit" / "kit_files" / "requirements.txt").read_text(encoding="utf-8").splitlines()
+    lines = (
+        (REPO / "mapkit" / "student_kit" / "kit_files" / "requirements.txt").read_text(encoding="utf-8").splitlines()
+    )
     assert [line for line in lines if line and not line.startswith("#")] == wanted
 
 
 def _repository_copy(tmp_path: Path) -> Path:
     copy = tmp_path / "repo"
     ignore = shutil.ignore_patterns("__pycache__")
-    for folder in ("mapping_assignment", "grader", "reference", "shipping", "student_kit", "testcases"):
+    for folder in ("mapping_assignment", "mapkit", "testcases"):
         shutil.copytree(REPO / folder, copy / folder, ignore=ignore)
     return copy
 
@@ -398,22 +410,25 @@ def _repository_copy(tmp_path: Path) -> Path:
 @pytest.mark.parametrize(
     ("inserted", "line"),
     [
-        ("from reference.fast import build_reference_maps\n", 1),
-        ("def _maps():\n    from reference.fast import build_reference_maps\n", 2),
+        ("from mapkit.reference.fast import build_reference_maps\n", 1),
+        ("def _maps():\n    from mapkit.reference.fast import build_reference_maps\n", 2),
     ],
     ids=["at_module_level", "inside_a_function"],
 )
 def test_build_refuses_a_kit_module_that_imports_the_reference(tmp_path: Path, inserted: str, line: int) -> None:
     repo = _repository_copy(tmp_path)
-    suite = repo / "grader" / "suite.py"
+    suite = repo / "mapkit" / "grader" / "suite.py"
     lines = suite.read_text(encoding="utf-8").splitlines(keepends=True)
-    at = next(number for number, line in enumerate(lines) if line.startswith("from . import config"))
+    at = next(number for number, line in enumerate(lines) if line.startswith("from mapkit.grader import config"))
     lines.insert(at, inserted)
     suite.write_text("".join(lines), encoding="utf-8")
     out = tmp_path / "kit.zip"
     finished = build("--repo", repo, "--out", out)
     assert finished.returncode == 1
-    wanted = f"grader/suite.py:{at + line}: imports reference.fast, and nothing under reference/ may ship"
+    wanted = (
+        f"mapkit/grader/suite.py:{at + line}: imports mapkit.reference.fast,"
+        " and nothing under mapkit/reference/ may ship"
+    )
     assert wanted in finished.stderr, finished.stderr
     assert not out.exists()
 
@@ -423,12 +438,13 @@ def test_build_refuses_the_references_code_anywhere_in_the_kit(tmp_path: Path) -
     source = REFERENCE.read_text(encoding="utf-8")
     start, end = _method_lines(source, "world_to_cell")
     function = textwrap.dedent("".join(source.splitlines(keepends=True)[start - 1 : end]))
-    feedback = repo / "grader" / "feedback.py"
+    feedback = repo / "mapkit" / "grader" / "outputs" / "feedback.py"
     original = feedback.read_text(encoding="utf-8")
     feedback.write_text(original + "\n\n" + function, encoding="utf-8")
     finished = build("--repo", repo, "--out", tmp_path / "kit.zip")
     assert finished.returncode == 1
-    assert re.search(r"grader/feedback\.py:\d+: holds line \d+ of reference/mapping\.py", finished.stderr)
+    held = r"mapkit/grader/outputs/feedback\.py:\d+: holds line \d+ of mapkit/reference/mapping\.py"
+    assert re.search(held, finished.stderr)
     feedback.write_text(original, encoding="utf-8")
     shutil.copyfile(REFERENCE, repo / "mapping_assignment" / "mapping.py")
     finished = build("--repo", repo, "--out", tmp_path / "kit.zip")
@@ -439,14 +455,15 @@ def test_build_refuses_the_references_code_anywhere_in_the_kit(tmp_path: Path) -
 
 def test_build_names_the_import_of_a_missing_module(tmp_path: Path) -> None:
     repo = _repository_copy(tmp_path)
-    (repo / "grader" / "verdict.py").unlink()
+    (repo / "mapkit" / "core" / "verdict.py").unlink()
     finished = build("--repo", repo, "--out", tmp_path / "kit.zip")
     assert finished.returncode == 1
-    assert re.search(r"grader/\w+\.py:\d+: imports grader\.verdict, and there is no such module", finished.stderr)
+    missing = r"mapkit/[\w/]+\.py:\d+: imports mapkit\.core\.verdict, and there is no such module"
+    assert re.search(missing, finished.stderr)
 
 
 def test_leak_check_refuses_a_loop_in_any_method_of_counting_mapping() -> None:
-    from student_kit.leak_check import unsolved_problems
+    from mapkit.student_kit.leak_check import unsolved_problems
 
     source = STUB.read_text(encoding="utf-8")
     assert "class CountingMapping(Mapping):" in source
@@ -464,8 +481,8 @@ def test_student_kit_doctests_pass() -> None:
     script = (
         "import doctest, importlib, sys\n"
         "names = ['build', 'contents', 'hint_levels', 'leak_check', 'raytrace_cases', 'raytrace_check',"
-        " 'raytrace_stub', 'template', 'working_raytrace', 'zip_file']\n"
-        "failed = sum(doctest.testmod(importlib.import_module('student_kit.' + n)).failed for n in names)\n"
+        " 'raytrace_stub', 'template', 'working_raytrace']\n"
+        "failed = sum(doctest.testmod(importlib.import_module('mapkit.student_kit.' + n)).failed for n in names)\n"
         "sys.exit(failed)\n"
     )
     finished = subprocess.run([sys.executable, "-c", script], cwd=REPO, capture_output=True, text=True, check=False)

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from conftest import REPO
-from grader.expected import read_expected
-from mapping_assignment.case import COURSE_PARAMS, load_case
-from mapping_assignment.scan_changes import CHANGES_NAME
+from mapkit.core.case import COURSE_PARAMS, load_case
+from mapkit.core.expected import read_expected
+from mapkit.core.scan_changes import CHANGES_NAME
 from scripts.make_testcases import CASES, compare_trees, course_specs, generate_case, generate_course
 from scripts.term_record import installed_record
 
@@ -106,7 +106,9 @@ def _inside(params, x, y):
 
 def test_cases_cover_what_graders_see(cases):
     if TERM is not None:
-        pytest.skip("a term made by scripts.new_term is installed: python -m grader audit vouches for its hidden set")
+        pytest.skip(
+            "a term made by scripts.new_term is installed: python -m mapkit.grader audit vouches for its hidden set"
+        )
     covered = set()
     for case in cases:
         params = case.params

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from grader.jail import SandboxMode
-from grader.sandbox import discard_child, start_child
-from grader.uid_claims import UID_CLAIMS_DIR, claim_uid, release
+from mapkit.grader.sandbox.jail import SandboxMode
+from mapkit.grader.sandbox.run import discard_child, start_child
+from mapkit.grader.sandbox.uid_claims import UID_CLAIMS_DIR, claim_uid, release
 
 ROOT = os.geteuid() == 0
 

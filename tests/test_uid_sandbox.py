@@ -1,4 +1,4 @@
-"""grader.uid_sandbox: what a dedicated uid can read, and that nothing of its outlives a run."""
+"""mapkit.grader.sandbox.uid_sandbox: what a dedicated uid can read, and that nothing of its outlives a run."""
 
 from __future__ import annotations
 
@@ -13,8 +13,8 @@ from pathlib import Path
 import pytest
 from nursery import Nursery, live_pids_of, root_kill_uid
 
-from grader import config
-from grader.uid_sandbox import kill_processes_of, readable_secrets, remove_files_of, remove_ipc_of
+from mapkit.grader import config
+from mapkit.grader.sandbox.uid_sandbox import kill_processes_of, readable_secrets, remove_files_of, remove_ipc_of
 
 needs_root = pytest.mark.skipif(os.geteuid() != 0, reason="acting as another uid needs root")
 

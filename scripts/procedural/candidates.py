@@ -24,7 +24,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from mapping_assignment.case import Case, MapParams
+from mapkit.core.case import Case, MapParams
 from scripts.make_testcases import CaseSpec
 from scripts.simulate import ScanConfig, World, plan_motion, world_from_json
 from scripts.simulate.scan_model import COURSE_ANGLE_MAX, scan_header

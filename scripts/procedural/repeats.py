@@ -16,7 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from mapping_assignment.case import LOG_NAME, Case, load_case
+from mapkit.core.case import LOG_NAME, Case, load_case
 from scripts.make_testcases import CASES, CaseSpec
 from scripts.simulate import WaypointPath, World, find_world, load_world
 

@@ -23,7 +23,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from mapping_assignment.case import MapParams
+from mapkit.core.case import MapParams
 
 from .trajectory import Motion
 

@@ -7,7 +7,7 @@ import os
 from pathlib import Path
 from typing import Literal
 
-from mapping_assignment.course_log import format_record, write_log
+from mapkit.core.course_log import format_record, write_log
 from scripts.recording import Recording, pair_scans
 
 from .scan_model import Mount

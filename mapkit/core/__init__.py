@@ -1,0 +1,19 @@
+"""What every part of the kit shares: cells, the case folder format, the course log and the run-facts protocol.
+
+Nothing here imports another part of the kit, so the student package, the
+sandbox, the judges and the tools can all build on it.
+"""
+
+__all__ = [
+    "atomic_write",
+    "case",
+    "cells",
+    "course_log",
+    "expected",
+    "protocol",
+    "render",
+    "run_facts",
+    "scan_changes",
+    "scan_report",
+    "verdict",
+]

@@ -1,0 +1,139 @@
+"""A case: a course log plus the parameters of the map it is drawn on.
+
+A case is either a bare course log (``something.txt``, drawn on the
+course's map) or a directory holding ``case.txt`` and, optionally,
+``case.json`` with any of the keys of ``MapParams``; a missing key takes
+the course's value. ``description.txt`` (one line) says what the case tests.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+from typing import NamedTuple
+
+from mapkit.core.course_log import ScanRecord, parse_log
+
+__all__ = [
+    "COURSE_PARAMS",
+    "PUBLIC_SUITES",
+    "Case",
+    "CaseError",
+    "MapParams",
+    "find_case",
+    "load_case",
+    "params_to_json",
+]
+
+LOG_NAME = "case.txt"
+PARAMS_NAME = "case.json"
+DESCRIPTION_NAME = "description.txt"
+PUBLIC_SUITES = ("public", "noise_public")  # where a case given by its name alone is looked for
+
+
+class MapParams(NamedTuple):
+    """The map a case is drawn on; ``radius`` is the inflation radius in cells."""
+
+    frame_id: str
+    resolution: float
+    width: int
+    height: int
+    origin_x: float
+    origin_y: float
+    origin_yaw: float
+    radius: int
+
+
+COURSE_PARAMS = MapParams("odom", 0.025, 300, 300, -3.75, -3.75, 0.0, 5)
+
+
+class CaseError(ValueError):
+    """A case cannot be loaded; the message names the file and what to fix."""
+
+
+class Case(NamedTuple):
+    name: str
+    path: Path
+    params: MapParams
+    records: list[ScanRecord]
+    description: str
+
+
+def load_case(path: str | os.PathLike[str]) -> Case:
+    """Load a case directory or a bare course log.
+
+    Raises ``CaseError`` (or ``LogFormatError`` for a bad log line) with the
+    file, and where it applies the line or key, that is wrong.
+    """
+    path = Path(path)
+    if path.is_dir():
+        log = path / LOG_NAME
+        if not log.is_file():
+            raise CaseError(f"{path}: not a case directory: it has no {LOG_NAME}")
+        params = read_params(path / PARAMS_NAME)
+        description_file = path / DESCRIPTION_NAME
+        description = description_file.read_text(encoding="utf-8").strip() if description_file.is_file() else ""
+        return Case(path.name, path, params, parse_log(log), description)
+    if path.is_file():
+        return Case(path.stem, path, COURSE_PARAMS, parse_log(path), "")
+    raise CaseError(f"{path}: no such case (give a course log .txt or a case directory)")
+
+
+def find_case(given: str | os.PathLike[str], testcases: str | os.PathLike[str] = "testcases") -> Path:
+    """The case ``given`` names: a path, or the name of a public case (``square_room``).
+
+    Raises ``CaseError`` for neither, listing the public cases there are.
+    """
+    path = Path(given)
+    if path.exists() or len(path.parts) != 1:
+        return path
+    suites = [Path(testcases) / suite for suite in PUBLIC_SUITES]
+    for suite in suites:
+        if (suite / path / LOG_NAME).is_file():
+            return suite / path
+    names = sorted(p.name for suite in suites if suite.is_dir() for p in suite.iterdir() if (p / LOG_NAME).is_file())
+    listed = ", ".join(names) if names else f"none in {', '.join(map(str, suites))}"
+    raise CaseError(f"{given}: no such case; the public cases are: {listed} (or give a case directory or a .txt log)")
+
+
+def read_params(path: Path) -> MapParams:
+    """Read a ``case.json``; a missing file or key means the course's value."""
+    if not path.is_file():
+        return COURSE_PARAMS
+    try:
+        raw = json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as err:
+        raise CaseError(f"{path}:{err.lineno}: not valid JSON: {err.msg}") from None
+    if not isinstance(raw, dict):
+        raise CaseError(f"{path}: expected a JSON object of map parameters")
+    unknown = sorted(set(raw) - set(MapParams._fields))
+    if unknown:
+        raise CaseError(f"{path}: unknown key {unknown[0]!r}; the keys are {', '.join(MapParams._fields)}")
+    values = COURSE_PARAMS._asdict()
+    for key, value in raw.items():
+        values[key] = _check_param(path, key, value)
+    return MapParams(**values)
+
+
+def _check_param(path: Path, key: str, value: object) -> object:
+    if key == "frame_id":
+        if not isinstance(value, str) or not value:
+            raise CaseError(f"{path}: 'frame_id' must be a non-empty string, not {value!r}")
+        return value
+    if key in ("width", "height", "radius"):
+        if not isinstance(value, int) or isinstance(value, bool) or value < (0 if key == "radius" else 1):
+            least = "0" if key == "radius" else "1"
+            raise CaseError(f"{path}: {key!r} must be a whole number of cells >= {least}, not {value!r}")
+        return value
+    if not isinstance(value, int | float) or isinstance(value, bool) or not math.isfinite(value):
+        raise CaseError(f"{path}: {key!r} must be a finite number, not {value!r}")
+    if key == "resolution" and value <= 0:
+        raise CaseError(f"{path}: 'resolution' must be positive, not {value!r}")
+    return float(value)
+
+
+def params_to_json(params: MapParams) -> str:
+    """The ``case.json`` text for ``params``, keys in their documented order."""
+    return json.dumps(params._asdict(), indent=2) + "\n"

@@ -1,0 +1,22 @@
+"""The staff's side of the mapping assignment kit: the grader (the solutions are in ``reference/``).
+
+``python -m mapkit.grader grade SUBMISSION...`` runs each submission in a sandbox
+on the cases of ``testcases/`` (or those given), scores it as the course's
+Kattis judge did and writes the table, records, gradebook and pictures
+(see ``mapkit.grader.cli``); the noise level's cases are scored against their
+truth, apart from the course's points (``mapkit.grader.levels.noise_grading``).
+"""
+
+__all__ = [
+    "audit",
+    "batch",
+    "cli",
+    "config",
+    "course_cases",
+    "judge",
+    "levels",
+    "outputs",
+    "sandbox",
+    "submissions",
+    "suite",
+]

@@ -1,0 +1,236 @@
+"""Grade a class at once: every (submission, case) pair in parallel, resumable.
+
+Runs go to a pool of ``jobs`` threads, each of which waits on one sandboxed
+child, in submission order, so whole submissions finish early, a
+submission's hidden runs only after its visible ones (``mapkit.grader.judge.run_phases``); the next
+``jobs`` children are started ahead (``mapkit.grader.sandbox.child_pool``), which hides a
+child's start where a core is idle (``make bench``'s grader overhead, with
+``--jobs 1``). On a terminal a progress line says how many runs are graded and how far each
+running public case is, scan by scan (``Progress``); in a file or a CI log,
+nothing. A broken
+submission only ever produces its own verdicts. With ``out``, each
+submission's record is written atomically (``out/<student>.json``) as soon
+as its last case is graded; a rerun reuses a record whose ``key`` (a hash
+of the submission's files, every case's files, the grader's config and the
+limits) is unchanged, and regrades everything else.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import sys
+import threading
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TextIO
+
+from mapkit.core.atomic_write import write_text_atomically
+from mapkit.grader import config
+from mapkit.grader.judge.grading import GradeSettings, ScanProgress, grade_case, judge_error
+from mapkit.grader.judge.results import AnyCaseResult, SubmissionResult
+from mapkit.grader.judge.run_phases import PhasedRuns, RunTask
+from mapkit.grader.outputs.report import file_name_for, read_record, record
+from mapkit.grader.sandbox.child_pool import ChildPool
+from mapkit.grader.sandbox.run import PACKAGE_ROOT
+from mapkit.grader.submissions import Submission
+from mapkit.grader.suite import GradingCase
+
+__all__ = ["Progress", "grade_class", "rerun_key", "secret_paths_for"]
+
+
+def rerun_key(submission: Submission, cases: Sequence[GradingCase], settings: GradeSettings) -> str:
+    hasher = hashlib.sha256()
+    for part in (submission.digest, *(case.digest for case in cases), config.fingerprint(), settings.describe()):
+        hasher.update(part.encode() + b"\0")
+    return hasher.hexdigest()
+
+
+def secret_paths_for(
+    submissions: Sequence[Submission], cases: Sequence[GradingCase], outputs: Sequence[Path] = ()
+) -> tuple[str, ...]:
+    """What a running submission must be unable to read: the grader's tree, the cases, every submission, the outputs.
+
+    The jail never holds them (its root is an allow-list); the dedicated-uid
+    mode refuses to grade while any is readable to the run's uid. Left out:
+    the interpreter (a venv in the repository holds nothing secret), the
+    student-side package ``mapping_assignment`` and the kit's core ``mapkit/core``.
+    """
+    paths: set[Path] = set()
+    if (PACKAGE_ROOT / "pyproject.toml").is_file():
+        paths.update(entry for entry in PACKAGE_ROOT.iterdir() if entry.is_dir() and not entry.is_symlink())
+        paths -= {PACKAGE_ROOT / "mapping_assignment", PACKAGE_ROOT / "mapkit"}
+    # The run's own imports (the core, the student package) stay readable; every other part of the kit is not.
+    kit = PACKAGE_ROOT / "mapkit"
+    paths.update(entry for entry in kit.iterdir() if entry.is_dir() and entry.name not in ("core", "__pycache__"))
+    for grading_case in cases:
+        path = grading_case.case.path
+        paths.update((path, path.parent) if path.is_dir() else (path.parent,))
+    for submission in submissions:
+        paths.update((submission.folder, submission.folder.parent))
+    paths.update(outputs)
+    interpreter = [Path(p).resolve() for p in (sys.prefix, sys.base_prefix, os.path.dirname(os.__file__))]
+    resolved = {path.resolve() for path in paths if path.exists()}
+    return tuple(sorted(str(p) for p in resolved if not any(p == k or p in k.parents for k in interpreter)))
+
+
+class Progress:
+    """A progress line on a terminal (nothing when the stream is a file): runs graded, and each run's scans.
+
+    >>> import io
+    >>> class Terminal(io.StringIO):
+    ...     def isatty(self) -> bool:
+    ...         return True
+    >>> line = Progress(2, 1, Terminal(), interval_s=0.0)
+    >>> line.scans("square_room")(217, 508)
+    >>> line.stream.getvalue().split("\\r")[-1].rstrip("\\x1b[K")
+    'graded 0/2 runs, 0/1 submissions; square_room scan 217/508'
+    """
+
+    def __init__(self, cases: int, submissions: int, stream: TextIO | None = None, interval_s: float = 0.1) -> None:
+        self.stream = stream if stream is not None else sys.stderr
+        self.active = self.stream.isatty()
+        self.cases, self.submissions = cases, submissions
+        self.cases_done = self.submissions_done = 0
+        self.interval_s = interval_s
+        self.running: dict[str, tuple[int, int]] = {}  # run name: (scans reported, scans of the case)
+        self._lock = threading.Lock()
+        self._shown_at = 0.0
+
+    def update(self, cases: int = 0, submissions: int = 0) -> None:
+        with self._lock:
+            self.cases_done += cases
+            self.submissions_done += submissions
+            self._show(force=True)
+
+    def scans(self, name: str) -> ScanProgress:
+        """What a run named ``name`` tells of its scans (it shows on the line until ``finished``)."""
+
+        def tell(done: int, total: int) -> None:
+            with self._lock:
+                self.running[name] = (done, total)
+                self._show(force=done == 0)
+
+        return tell
+
+    def finished(self, name: str) -> None:
+        with self._lock:
+            self.running.pop(name, None)
+
+    def _show(self, force: bool) -> None:
+        if not self.active:
+            return
+        now = time.monotonic()
+        if not force and now - self._shown_at < self.interval_s:
+            return
+        self._shown_at = now
+        text = f"graded {self.cases_done}/{self.cases} runs, {self.submissions_done}/{self.submissions} submissions"
+        running = ", ".join(f"{name} scan {done}/{total}" for name, (done, total) in self.running.items())
+        if running:
+            text += f"; {running}"
+        width = shutil.get_terminal_size((80, 24)).columns
+        # \r back to the line's start, then the text and an erase to the end of the line.
+        self.stream.write(f"\r{text[: max(10, width - 1)]}\x1b[K")
+        self.stream.flush()
+
+    def clear(self) -> None:
+        if self.active:
+            self.stream.write("\r\x1b[K")
+            self.stream.flush()
+
+
+def _finish(submission: Submission, key: str, cases: Sequence[AnyCaseResult]) -> SubmissionResult:
+    isolation = next((case.isolation for case in cases if case.isolation), {})
+    return SubmissionResult.of_cases(submission.name, str(submission.path), key, cases, dict(isolation or {}))
+
+
+def _store(out: Path | None, result: SubmissionResult) -> None:
+    if out is not None:
+        text = json.dumps(record(result), indent=2) + "\n"
+        write_text_atomically(out / f"{file_name_for(result.submission)}.json", text)
+
+
+def _run_name(submissions: Sequence[Submission], cases: Sequence[GradingCase], index: int, number: int) -> str:
+    case = cases[number].name
+    return case if len(submissions) == 1 else f"{submissions[index].name}/{case}"
+
+
+def _scan_progress(
+    progress: Progress,
+    submissions: Sequence[Submission],
+    cases: Sequence[GradingCase],
+    index: int,
+    number: int,
+    settings: GradeSettings,
+) -> ScanProgress | None:
+    """The progress of a run's scans, shown for a public case (a hidden one keeps its number of scans to itself)."""
+    if not progress.active or (cases[number].hidden and not settings.reveal_hidden):
+        return None
+    return progress.scans(_run_name(submissions, cases, index, number))
+
+
+def grade_class(
+    submissions: Sequence[Submission],
+    cases: Sequence[GradingCase],
+    settings: GradeSettings,
+    jobs: int,
+    out: Path | None = None,
+    progress: Progress | None = None,
+    hidden_alone: bool = False,
+) -> list[SubmissionResult]:
+    """Grade every submission on every case; results in the order of ``submissions``.
+
+    A submission's hidden runs start once its visible runs have ended; with
+    ``hidden_alone`` each hidden run runs with nothing else running
+    (``mapkit.grader.judge.run_phases``).
+    """
+    keys = [rerun_key(submission, cases, settings) for submission in submissions]
+    results: dict[int, SubmissionResult] = {}
+    # A record holds the E/C cases, then the noisy ones, each in the order graded.
+    names = [case.name for case in sorted(cases, key=lambda case: case.noise is not None)]
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        for index, submission in enumerate(submissions):
+            earlier = read_record(out / f"{file_name_for(submission.name)}.json")
+            recorded = [case.name for case in (*earlier.cases, *earlier.noise)] if earlier is not None else None
+            if earlier is not None and earlier.key == keys[index] and recorded == names:
+                results[index] = earlier
+    todo = [index for index in range(len(submissions)) if index not in results]
+    progress = progress if progress is not None else Progress(len(todo) * len(cases), len(submissions))
+    progress.update(submissions=len(results))
+    graded: dict[int, list[AnyCaseResult | None]] = {index: [None] * len(cases) for index in todo}
+    cancel = threading.Event()
+    runs = sum(len(cases) for index in todo if submissions[index].files is not None)
+    tasks = [RunTask(index, number, cases[number].hidden) for index in todo for number in range(len(cases))]
+    with ChildPool(runs, ahead=max(1, jobs), mode=settings.sandbox_mode()) as children:
+
+        def work(task: RunTask) -> AnyCaseResult:
+            if cancel.is_set():
+                return judge_error(cases[task.case], settings, InterruptedError("the grader was interrupted"))
+            index, number = task.submission, task.case
+            progress_of_scans = _scan_progress(progress, submissions, cases, index, number, settings)
+            return grade_case(submissions[index], cases[number], settings, cancel, progress_of_scans, children)
+
+        with PhasedRuns(tasks, jobs, work, hidden_alone) as phased:
+            try:
+                for position, result in phased.results():
+                    index, number = tasks[position].submission, tasks[position].case
+                    graded[index][number] = result
+                    progress.finished(_run_name(submissions, cases, index, number))
+                    progress.update(cases=1)
+                    if all(result is not None for result in graded[index]):
+                        done = [result for result in graded[index] if result is not None]
+                        results[index] = _finish(submissions[index], keys[index], done)
+                        _store(out, results[index])
+                        progress.update(submissions=1)
+            except BaseException:
+                # The runs going on are stopped, and none starts: then the threads can be waited for.
+                cancel.set()
+                phased.stop()
+                raise
+            finally:
+                progress.clear()
+    return [results[index] for index in range(len(submissions))]

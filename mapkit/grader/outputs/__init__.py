@@ -1,0 +1,11 @@
+"""What the grader writes for people and platforms: the table, records, gradebook, Gradescope and feedback."""
+
+__all__ = [
+    "difference_pictures",
+    "feedback",
+    "gradescope_results",
+    "noise_feedback",
+    "report",
+    "safe_text",
+    "table",
+]

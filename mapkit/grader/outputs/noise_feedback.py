@@ -1,0 +1,155 @@
+"""What a student sees of the noise level: its lines in the table, and its map drawn against the truth.
+
+The table gives the level its own rows under the E/C total, and its own
+total, which is not part of the course's total or grade. The picture
+(``--feedback DIR``, public cases) is the submission's final map, faded, in
+the course's colours, marked with the colours of ``mapkit.core.cells``:
+
+* ``FALSE_OCCUPIED_COLOUR``: occupied cells with no true wall within a
+  cell of them (noise taken for a wall, or a mover's trail left behind);
+* ``MISSED_WALL_COLOUR``: true walls with no occupied cell within a cell;
+* ``TRAIL_COLOUR``: the outline (just outside) of the cells a mover passed
+  through, drawn under the two marks above.
+
+>>> from mapkit.core.cells import FREE, UNKNOWN
+>>> truth = np.full((5, 6), UNKNOWN, np.int8); truth[0, 0] = OCCUPIED
+>>> got = np.full((5, 6), FREE, np.int8); got[4, 5] = OCCUPIED
+>>> dynamic = np.zeros((5, 6), bool); dynamic[2, 2] = True
+>>> marks = noise_marks(got, truth, dynamic)
+>>> int(marks.false_occupied.sum()), int(marks.missed.sum()), int(marks.trail_outline.sum())
+(1, 1, 8)
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+from PIL import Image
+
+from mapkit.core.atomic_write import write_bytes_atomically
+from mapkit.core.cells import FALSE_OCCUPIED_COLOUR, MISSED_WALL_COLOUR, OCCUPIED, TRAIL_COLOUR
+from mapkit.core.render import cells_to_rgb, write_map_png
+from mapkit.grader.judge.results import NoiseCaseResult, SubmissionResult
+from mapkit.grader.levels.noise_score import near_cells
+from mapkit.grader.outputs.safe_text import safe_file_name
+
+__all__ = [
+    "NOISE_PICTURE_NAMES",
+    "NoiseMarks",
+    "noise_legend",
+    "noise_marks",
+    "noise_picture",
+    "noise_summary_text",
+    "noise_table_lines",
+    "points_text",
+    "write_noise_pictures",
+]
+
+# The files of a public noisy case in --feedback DIR/<student>/<case>/: the truth, the map, the map against the truth.
+NOISE_PICTURE_NAMES = ("truth_map.png", "noise_map.png", "noise_map_against_truth.png")
+_FADE = 0.4  # the share of the map's own colour kept under the marks
+
+
+class NoiseMarks(NamedTuple):
+    """Bool ``[y, x]`` masks of what the picture marks."""
+
+    false_occupied: np.ndarray
+    missed: np.ndarray
+    trail_outline: np.ndarray
+
+
+def points_text(points: float) -> str:
+    """Points as the reports show them.
+
+    >>> points_text(10.0), points_text(6.125), points_text(0)
+    ('10', '6.12', '0')
+    """
+    return f"{round(points, 2):g}"
+
+
+def noise_marks(got: np.ndarray, truth: np.ndarray, dynamic: np.ndarray) -> NoiseMarks:
+    """The cells the picture marks, by the scores' own rule of a cell's reach (``near_cells``)."""
+    guessed, actual = got == OCCUPIED, truth == OCCUPIED
+    dynamic = np.asarray(dynamic, dtype=bool)
+    return NoiseMarks(guessed & ~near_cells(actual), actual & ~near_cells(guessed), near_cells(dynamic) & ~dynamic)
+
+
+def noise_picture(got: np.ndarray, truth: np.ndarray, dynamic: np.ndarray) -> np.ndarray:
+    """The RGB picture of ``got`` against ``truth`` (all ``[y, x]`` of one shape); see the module's docstring."""
+    marks = noise_marks(got, truth, dynamic)
+    picture = (cells_to_rgb(got).astype(np.float32) * _FADE + 255 * (1 - _FADE)).astype(np.uint8)
+    for mask, colour in (
+        (marks.trail_outline, TRAIL_COLOUR),
+        (marks.false_occupied, FALSE_OCCUPIED_COLOUR),
+        (marks.missed, MISSED_WALL_COLOUR),
+    ):
+        picture[np.flipud(mask)] = colour
+    return picture
+
+
+def noise_legend() -> str:
+    """What the marks of the picture mean, in one line."""
+    return (
+        f"magenta {FALSE_OCCUPIED_COLOUR}: occupied with no true wall near; "
+        f"blue {MISSED_WALL_COLOUR}: a wall missed; green {TRAIL_COLOUR}: around a mover's trail"
+    )
+
+
+def _row(case: NoiseCaseResult, width: int) -> str:
+    f1 = f"{case.score.f1:.3f}" if case.score is not None else "-"
+    points = f"{points_text(case.points)}/{case.max_points}"
+    return f"  {case.name:<{width}} {case.verdict.value:<7} {f1:>7} {points:>7} {case.cpu_s:>8.2f} s"
+
+
+def noise_table_lines(result: SubmissionResult, width: int) -> list[str]:
+    """The noise level's rows under the table, and its total line; none when no noisy case was graded."""
+    if not result.noise:
+        return []
+    width = max([width, *(len(case.name) for case in result.noise)])
+    lines = ["  noise level (an extension: not part of the total or the grade)"]
+    lines.append(f"  {'case':<{width}} verdict      F1  points       time")
+    lines.extend(_row(case, width) for case in result.noise)
+    total = f"{points_text(result.noise_total)}/{result.noise_max}"
+    lines.append(f"  {'noise total':<{width}} {'':<7} {'':>7} {total:>7}")
+    return lines
+
+
+def noise_summary_text(result: SubmissionResult) -> str:
+    """The noise level's part of a class's one line per student ("" without noisy cases)."""
+    if not result.noise:
+        return ""
+    verdicts = " ".join(case.verdict.value for case in result.noise)
+    return f"  noise {points_text(result.noise_total)}/{result.noise_max} {verdicts}"
+
+
+def _write_picture(path: Path, picture: np.ndarray) -> None:
+    buffer = io.BytesIO()
+    Image.fromarray(picture).save(buffer, format="PNG")
+    write_bytes_atomically(path, buffer.getvalue())
+
+
+def write_noise_pictures(result: SubmissionResult, directory: Path) -> list[tuple[NoiseCaseResult, list[Path]]]:
+    """The truth, the map and the map against the truth of every scored public noisy case, under ``directory``.
+
+    A map that is not the truth's size is not drawn (its size came from the
+    sandbox); the truth still is.
+    """
+    written = []
+    for case in result.noise:
+        if case.maps is None or case.hidden:
+            continue
+        folder = directory / safe_file_name(result.submission) / safe_file_name(case.name)
+        folder.mkdir(parents=True, exist_ok=True)
+        truth_name, map_name, against_name = NOISE_PICTURE_NAMES
+        write_map_png(folder / truth_name, case.maps.truth)
+        paths = [folder / truth_name]
+        got = case.maps.got_map
+        if got.shape == case.maps.truth.shape:
+            write_map_png(folder / map_name, got)
+            _write_picture(folder / against_name, noise_picture(got, case.maps.truth, case.maps.dynamic))
+            paths += [folder / map_name, folder / against_name]
+        written.append((case, paths))
+    return written

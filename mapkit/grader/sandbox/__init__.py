@@ -1,0 +1,29 @@
+"""The sandbox: run one submission on one case, isolated and limited, and say how the run ended.
+
+``mapkit.grader.sandbox.run.run_in_sandbox`` is the entry point: it takes the
+submission's files, a case and the limits, and returns the run. The other
+modules are its parts: the jail (``jail``) or the dedicated uid
+(``uid_sandbox``, ``uid_claims``), the cgroup, the child that runs inside
+(``child``, ``child_limits``), the monitor and the scan watch, and the
+hostile probes of ``python -m mapkit.grader sandbox-check`` (``check``).
+"""
+
+__all__ = [
+    "captured_output",
+    "cgroup",
+    "check",
+    "check_channels",
+    "child",
+    "child_limits",
+    "child_pool",
+    "jail",
+    "limits",
+    "monitor",
+    "probes",
+    "run",
+    "run_cpu",
+    "scan_watch",
+    "seccomp_filter",
+    "uid_claims",
+    "uid_sandbox",
+]
