@@ -12,7 +12,7 @@ import shutil
 from pathlib import Path
 from typing import NamedTuple
 
-from mapkit.core.case import load_case
+from mapkit.core.case import DESCRIPTION_NAME, EXPECTED_DIR, LOG_NAME, PARAMS_NAME, case_folders, load_case
 from mapkit.core.expected import write_expected
 from mapkit.reference.outputs import compute_expected
 
@@ -35,8 +35,6 @@ QUICK_SCANS = 12
 QUICK_PARSE_LINES = 4 * QUICK_SCANS
 # The start-up case: so few scans that a run is the sandbox's fixed cost, on the course's map.
 STARTUP_SCANS = 2
-# The files of a case directory (see mapkit.core.case).
-LOG_NAME, PARAMS_NAME, DESCRIPTION_NAME = "case.txt", "case.json", "description.txt"
 _STAGE_NAMES = tuple(f"stage_{number}.txt" for number in (1, 2, 3, 4))
 # Fallbacks when the course's data is absent: cases of the kit on the course's map.
 _REFERENCE_FALLBACK = TESTCASES / "public" / "odd_ranges_half_turn"
@@ -82,7 +80,7 @@ def _short_case(source: Path, target: Path, count: int) -> Path:
     for name in (PARAMS_NAME, DESCRIPTION_NAME):
         if (source / name).is_file():
             shutil.copyfile(source / name, target / name)
-    write_expected(target / "expected", compute_expected(load_case(target)))
+    write_expected(target / EXPECTED_DIR, compute_expected(load_case(target)))
     return target
 
 
@@ -105,7 +103,7 @@ def prepare_inputs(quick: bool, scratch: Path) -> BenchInputs:
     short = scratch / "short"
     testcases = short / "testcases"
     for suite in suites:
-        for case in sorted(path for path in suite.iterdir() if (path / LOG_NAME).is_file()):
+        for case in case_folders(suite):
             _short_case(case, testcases / suite.name / case.name, QUICK_SCANS)
     return BenchInputs(
         _short(reference_case, short / "reference", QUICK_SCANS),

@@ -30,7 +30,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from mapkit.core.atomic_write import write_text_atomically
-from mapkit.core.case import Case, MapParams
+from mapkit.core.case import EXPECTED_DIR, Case, MapParams
 from mapkit.core.cells import CELL_COLOURS as COLOURS
 from mapkit.core.cells import CELL_NAMES as VALUE_NAMES
 from mapkit.core.cells import OTHER_COLOUR
@@ -143,7 +143,7 @@ class ReplayRecorder:
 
 def reference_of(case: Case) -> tuple[ReferenceChanges | None, str]:
     """The reference's changes a case directory ships, and why there are none when its file is unusable."""
-    path = case.path / "expected" / CHANGES_NAME
+    path = case.path / EXPECTED_DIR / CHANGES_NAME
     if not (case.path.is_dir() and path.is_file()):
         return None, ""
     try:

@@ -25,7 +25,16 @@ from typing import Literal, NamedTuple
 import numpy as np
 
 from mapkit.core.atomic_write import write_text_atomically
-from mapkit.core.case import COURSE_PARAMS, DESCRIPTION_NAME, LOG_NAME, PARAMS_NAME, Case, MapParams, load_case
+from mapkit.core.case import (
+    COURSE_PARAMS,
+    DESCRIPTION_NAME,
+    EXPECTED_DIR,
+    LOG_NAME,
+    PARAMS_NAME,
+    Case,
+    MapParams,
+    load_case,
+)
 from mapkit.core.course_log import ScanRecord, format_record, parse_log_text, write_log
 from mapkit.core.expected import write_expected
 from mapkit.grader.levels.noise_score import score_noisy_map
@@ -40,7 +49,6 @@ from scripts.simulate.world import find_world
 from .case_dirs import build_case_directory, params_json
 
 __all__ = [
-    "EXPECTED_DIR",
     "NOISE_CASES",
     "NoiseCaseSpec",
     "NoiseRun",
@@ -52,7 +60,6 @@ __all__ = [
 ]
 
 NoiseSuite = Literal["noise_public", "noise_hidden"]
-EXPECTED_DIR = "expected"
 
 
 class NoiseCaseSpec(NamedTuple):

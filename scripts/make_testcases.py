@@ -32,7 +32,7 @@ from typing import Literal, NamedTuple
 import numpy as np
 
 from mapkit.core.atomic_write import write_text_atomically
-from mapkit.core.case import COURSE_PARAMS, DESCRIPTION_NAME, LOG_NAME, PARAMS_NAME, MapParams, load_case
+from mapkit.core.case import COURSE_PARAMS, DESCRIPTION_NAME, EXPECTED_DIR, LOG_NAME, PARAMS_NAME, MapParams, load_case
 from mapkit.core.course_log import write_log
 from mapkit.core.expected import write_expected
 from mapkit.core.render import read_map_png
@@ -58,7 +58,6 @@ __all__ = [
 ]
 
 Suite = Literal["public", "hidden"]
-EXPECTED_DIR = "expected"
 TERM_RECORD_NAME = "term.json"  # scripts.term_record.RECORD_NAME: an installed term's hidden set
 
 

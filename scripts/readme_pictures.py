@@ -16,8 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from mapkit.core.case import CaseError, load_case
+from mapkit.core.case import EXPECTED_DIR, CaseError, load_case
+from mapkit.core.expected import C_MAP_NAME
 from mapkit.core.render import cells_to_rgb, read_map_png, scale_up, write_rgb_png
+from mapkit.grader.levels.noise_truth import TRUTH_NAME
 from mapkit.reference.counting import build_counting_map
 
 __all__ = ["CASE", "PICTURE", "main", "noise_picture"]
@@ -33,9 +35,9 @@ def noise_picture(case_dir: Path = CASE) -> np.ndarray:
     """The RGB picture: the exact solution's map, the counting reference's and the truth, left to right."""
     case = load_case(case_dir)
     maps = [
-        read_map_png(case_dir / "expected" / "c_map.png"),
+        read_map_png(case_dir / EXPECTED_DIR / C_MAP_NAME),
         build_counting_map(case.records, case.params),
-        read_map_png(case_dir / "expected" / "truth_map.png"),
+        read_map_png(case_dir / EXPECTED_DIR / TRUTH_NAME),
     ]
     pictures = [scale_up(cells_to_rgb(cells), _SCALE) for cells in maps]
     gap = np.full((pictures[0].shape[0], _GAP, 3), 255, dtype=np.uint8)

@@ -14,9 +14,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from mapkit.core.case import MapParams
-from mapkit.core.cells import FREE, OCCUPIED, UNKNOWN
+from mapkit.core.cells import FREE, OCCUPIED, UNKNOWN, Bounds
 from mapkit.core.course_log import ScanRecord
-from mapkit.core.scan_changes import Bounds, ChangeRecorder, ReferenceChanges
+from mapkit.core.scan_changes import ChangeRecorder, ReferenceChanges
 from mapkit.reference.fast import beam_end_cells, trace_beams
 
 __all__ = ["reference_changes"]

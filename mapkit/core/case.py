@@ -3,7 +3,10 @@
 A case is either a bare course log (``something.txt``, drawn on the
 course's map) or a directory holding ``case.txt`` and, optionally,
 ``case.json`` with any of the keys of ``MapParams``; a missing key takes
-the course's value. ``description.txt`` (one line) says what the case tests.
+the course's value. ``description.txt`` (one line) says what the case tests,
+and ``expected/`` holds the reference's outputs (``mapkit.core.expected``).
+A folder is a case folder when it holds ``case.txt`` (``is_case_folder``);
+a suite is a folder of case folders (``case_folders``).
 """
 
 from __future__ import annotations
@@ -18,11 +21,17 @@ from mapkit.core.course_log import ScanRecord, parse_log
 
 __all__ = [
     "COURSE_PARAMS",
+    "DESCRIPTION_NAME",
+    "EXPECTED_DIR",
+    "LOG_NAME",
+    "PARAMS_NAME",
     "PUBLIC_SUITES",
     "Case",
     "CaseError",
     "MapParams",
+    "case_folders",
     "find_case",
+    "is_case_folder",
     "load_case",
     "params_to_json",
 ]
@@ -30,6 +39,7 @@ __all__ = [
 LOG_NAME = "case.txt"
 PARAMS_NAME = "case.json"
 DESCRIPTION_NAME = "description.txt"
+EXPECTED_DIR = "expected"
 PUBLIC_SUITES = ("public", "noise_public")  # where a case given by its name alone is looked for
 
 
@@ -59,6 +69,16 @@ class Case(NamedTuple):
     params: MapParams
     records: list[ScanRecord]
     description: str
+
+
+def is_case_folder(path: Path) -> bool:
+    """True when ``path`` is a case folder: a directory holding ``case.txt``."""
+    return path.is_dir() and (path / LOG_NAME).is_file()
+
+
+def case_folders(suite: Path) -> list[Path]:
+    """The case folders of the folder ``suite``, by name; none when it is no folder."""
+    return sorted(path for path in suite.iterdir() if is_case_folder(path)) if suite.is_dir() else []
 
 
 def load_case(path: str | os.PathLike[str]) -> Case:
@@ -91,9 +111,9 @@ def find_case(given: str | os.PathLike[str], testcases: str | os.PathLike[str] =
         return path
     suites = [Path(testcases) / suite for suite in PUBLIC_SUITES]
     for suite in suites:
-        if (suite / path / LOG_NAME).is_file():
+        if is_case_folder(suite / path):
             return suite / path
-    names = sorted(p.name for suite in suites if suite.is_dir() for p in suite.iterdir() if (p / LOG_NAME).is_file())
+    names = sorted(folder.name for suite in suites for folder in case_folders(suite))
     listed = ", ".join(names) if names else f"none in {', '.join(map(str, suites))}"
     raise CaseError(f"{given}: no such case; the public cases are: {listed} (or give a case directory or a .txt log)")
 

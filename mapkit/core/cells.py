@@ -1,4 +1,7 @@
-"""The four values a cell of the course's map holds: their numbers, names and colours.
+"""The four values a cell of the course's map holds: their numbers, names and colours; a cell and a rectangle.
+
+A cell is named ``(x, y)`` (``Cell``), as ``grid_map[x, y]`` does, and a
+rectangle of cells by its inclusive corners (``Bounds``).
 
 The grid stores cells as ``int8``. The course's ``Mapping`` receives them as
 keyword arguments (``MAPPING_ARGUMENTS``); the course wrote ``np.int8(128)``
@@ -41,10 +44,15 @@ __all__ = [
     "TRAIL_COLOUR",
     "UNKNOWN",
     "UNUSUAL_DIFFERENCE",
+    "Bounds",
+    "Cell",
     "DifferenceKind",
     "cell_name",
     "difference_kind",
 ]
+
+Cell = tuple[int, int]  # x, y
+Bounds = tuple[int, int, int, int]  # min_x, min_y, max_x, max_y, inclusive
 
 UNKNOWN = -1
 FREE = 0

@@ -32,7 +32,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from mapkit.core.atomic_write import write_text_atomically
-from mapkit.core.cells import CELL_VALUES
+from mapkit.core.cells import CELL_VALUES, Bounds
 from mapkit.core.render import read_map_png, write_map_png
 from mapkit.core.scan_changes import CHANGES_NAME, ChangesError, ReferenceChanges, read_changes, write_changes
 
@@ -42,7 +42,6 @@ __all__ = [
     "C_MAP_NAME",
     "E_MAP_NAME",
     "INFLATED_NAME",
-    "Bounds",
     "Expected",
     "ExpectedError",
     "bounds_json",
@@ -56,8 +55,6 @@ C_MAP_NAME = "c_map.png"
 INFLATED_NAME = "c_inflated_map.png"
 BOUNDS_NAME = "touched_bounds.json"
 BOUNDS_FORMAT = 1
-
-Bounds = tuple[int, int, int, int]  # min_x, min_y, max_x, max_y, inclusive
 
 
 class ExpectedError(ValueError):

@@ -45,11 +45,11 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from mapkit.core.atomic_write import write_text_atomically
+from mapkit.core.cells import Bounds
 
 __all__ = [
     "CHANGES_FORMAT",
     "CHANGES_NAME",
-    "Bounds",
     "ChangeRecorder",
     "ChangesError",
     "ReferenceChanges",
@@ -66,8 +66,6 @@ CHANGES_NAME = "scan_changes.json"
 CHANGES_FORMAT = 1
 _ZLIB_LEVEL = 9
 _MAX_VARINT_BYTES = 5  # 35 bits: more than any flat index of a map that can be drawn
-
-Bounds = tuple[int, int, int, int]  # min_x, min_y, max_x, max_y, inclusive
 
 
 class ChangesError(ValueError):

@@ -32,7 +32,7 @@ from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 from typing import NamedTuple
 
-from mapkit.core.case import Case, CaseError, find_case, load_case
+from mapkit.core.case import EXPECTED_DIR, Case, CaseError, case_folders, find_case, is_case_folder, load_case
 from mapkit.core.course_log import LogFormatError
 from mapkit.core.expected import Expected, ExpectedError, read_expected
 from mapkit.grader import config
@@ -53,7 +53,6 @@ __all__ = [
 ]
 
 SUITES = ("public", "hidden", "all", "noise")
-EXPECTED_DIR = "expected"
 REFERENCE_OUTPUTS = "mapkit.reference.outputs"  # by name: the kits the builders select never hold it
 
 ComputeExpected = Callable[[Case], Expected]
@@ -81,13 +80,9 @@ class GradingCase(NamedTuple):
         return [record.line for record in self.case.records]
 
 
-def _is_case_dir(path: Path) -> bool:
-    return path.is_dir() and (path / "case.txt").is_file()
-
-
 def count_cases(folder: Path) -> int:
     """How many case directories ``folder`` holds (0 when it is no folder)."""
-    return sum(1 for path in folder.iterdir() if _is_case_dir(path)) if folder.is_dir() else 0
+    return len(case_folders(folder))
 
 
 def suite_folders(suite: str, noise: bool | None = None) -> tuple[str, ...]:
@@ -117,10 +112,10 @@ def find_case_paths(paths: Sequence[Path] | None, suite: str, testcases: Path, n
                 path = find_case(given, testcases)  # a public case may be given by its name alone
             except CaseError as error:
                 raise SuiteError(str(error)) from None
-            if _is_case_dir(path) or path.is_file():
+            if is_case_folder(path) or path.is_file():
                 found.append(path)
             elif path.is_dir():
-                inner = sorted(p for p in path.iterdir() if _is_case_dir(p))
+                inner = case_folders(path)
                 if not inner:
                     raise SuiteError(f"{path}: holds no case directory (a directory with case.txt)")
                 found.extend(inner)
@@ -132,7 +127,7 @@ def find_case_paths(paths: Sequence[Path] | None, suite: str, testcases: Path, n
     for name in suites:
         folder = testcases / name
         if folder.is_dir():
-            found.extend(sorted(p for p in folder.iterdir() if _is_case_dir(p)))
+            found.extend(case_folders(folder))
     if not found:
         raise SuiteError(
             f"{testcases}: no {suite} cases in {', '.join(str(testcases / s) for s in suites)}; give --cases"

@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 from mapkit.core.atomic_write import write_bytes_atomically
+from mapkit.core.case import EXPECTED_DIR, LOG_NAME, is_case_folder
 from mapkit.core.expected import BOUNDS_NAME, C_MAP_NAME, E_MAP_NAME, INFLATED_NAME
 from mapkit.grader import config
 from mapkit.grader.levels.noise_truth import DYNAMIC_NAME, SCORES_NAME, TRUTH_NAME
@@ -114,13 +115,14 @@ def _case_entries(repo: Path, noise: bool) -> tuple[list[ZipEntry], dict[str, in
     counts: dict[str, int] = {}
     for suite in (*SUITES, *(config.NOISE_SUITES if noise else ())):
         folder = repo / "testcases" / suite
+        # Every folder of a suite ships, so one without its log is an error, not something to pass over.
         cases = sorted(path for path in folder.iterdir() if path.is_dir()) if folder.is_dir() else []
         if not cases:
             raise BuildError(f"{folder}: no cases; run make testcases")
         needed = (*_EXPECTED_FILES, *(_NOISE_FILES if suite in config.NOISE_SUITES else ()))
         for case in cases:
-            missing = [name for name in ("case.txt",) if not (case / name).is_file()]
-            missing += [f"expected/{name}" for name in needed if not (case / "expected" / name).is_file()]
+            missing = [] if is_case_folder(case) else [LOG_NAME]
+            missing += [f"{EXPECTED_DIR}/{name}" for name in needed if not (case / EXPECTED_DIR / name).is_file()]
             if missing:
                 raise BuildError(f"{case}: missing {', '.join(missing)}; run make testcases")
             entries.extend(_read(path, repo) for path in _regular_files(case, repo))

@@ -27,15 +27,14 @@ from typing import NamedTuple
 
 import numpy as np
 
-from mapkit.core.cells import OCCUPIED, UNKNOWN, cell_name
+from mapkit.core.cells import OCCUPIED, UNKNOWN, Bounds, cell_name
 from mapkit.core.protocol import Collector
 from mapkit.core.run_facts import ChannelError, DoneFrame, FrameReader, HelloFrame, ScanFrame
 from mapkit.grader.judge.scoring import MapScore, ScanChecker, score_maps
 from mapkit.kattis.report_text import ReportError, report_frames
 
-__all__ = ["AnswerMaps", "Bounds", "describe_score", "expected_from_answer", "read_report", "score_report"]
+__all__ = ["AnswerMaps", "describe_score", "expected_from_answer", "read_report", "score_report"]
 
-Bounds = tuple[int, int, int, int]  # min_x, min_y, max_x, max_y, inclusive
 NONCE = ""  # the judge's main.py runs alone: no other run's report can reach its validator
 
 

@@ -37,7 +37,7 @@ import traceback
 from pathlib import Path
 from typing import TextIO
 
-from mapkit.core.case import Case
+from mapkit.core.case import LOG_NAME, Case
 from mapkit.core.run_facts import encode_done, encode_hello
 from mapkit.kattis.case_input import CaseInputError, parse_case_input
 from mapkit.kattis.report_text import report_text
@@ -52,9 +52,8 @@ from mapping_assignment.submission import (
     make_mapping,
 )
 
-__all__ = ["CASE_LOG_NAME", "main", "report_run"]
+__all__ = ["main", "report_run"]
 
-CASE_LOG_NAME = "case.txt"  # what tracebacks and messages call the log: the kit's name for it
 _ENTRY_NAME = "main.py"
 # The report is the same for the same run: no nonce (main.py runs alone) and no timings.
 _NONCE = ""
@@ -94,7 +93,8 @@ def main(argv: list[str] | None = None) -> int:
     except (CaseInputError, UnicodeDecodeError) as error:
         print(f"judge error: the test case input is unreadable: {error}", file=sys.stderr)
         return 2
-    case = Case("case", Path(CASE_LOG_NAME), params, records, "")
+    # Tracebacks and messages call the log by the kit's name for it.
+    case = Case("case", Path(LOG_NAME), params, records, "")
     submission = Path(MAIN_NAME)
     try:
         submission = find_main_file(Path(__file__).resolve().parent, ignore=(_ENTRY_NAME,))

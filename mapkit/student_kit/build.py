@@ -32,16 +32,16 @@ from __future__ import annotations
 
 import argparse
 import hashlib
-import importlib.util
 import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path, PurePosixPath
-from types import ModuleType
 from typing import NamedTuple
 
 from mapkit.core.atomic_write import write_bytes_atomically
+from mapkit.core.case import DESCRIPTION_NAME, LOG_NAME, case_folders
 from mapkit.core.cells import DIFFERENCE_KINDS, UNUSUAL_DIFFERENCE
+from mapkit.grader import config
 from mapkit.grader.course_cases import COURSE_CASES_NAME, course_cases_text
 from mapkit.grader.outputs.difference_pictures import ZOOM_CELLS
 from mapkit.shipping.never_shipped import never_shipped
@@ -116,23 +116,12 @@ class KitReport(NamedTuple):
 
 
 def _case_names(folder: Path) -> list[str]:
-    return sorted(p.name for p in folder.iterdir() if (p / "case.txt").is_file()) if folder.is_dir() else []
+    return [case.name for case in case_folders(folder)]
 
 
 def hidden_case_counts(repo: Path) -> dict[str, int]:
     """How many cases each hidden suite of ``repo`` holds, by the suite's folder name (``hidden``, ...)."""
     return {PurePosixPath(suite).name: len(_case_names(repo / suite)) for suite in HIDDEN_SUITES}
-
-
-def _grading_rules(repo: Path) -> ModuleType:
-    """``mapkit/grader/config.py`` of ``repo``, loaded from its file (it imports only the standard library)."""
-    path = repo / "mapkit" / "grader" / "config.py"
-    spec = importlib.util.spec_from_file_location("student_kit_grading_rules", path)
-    if spec is None or spec.loader is None:
-        raise KitBuildError(f"{path}: cannot be loaded")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def _difference_colour_rows() -> str:
@@ -148,48 +137,47 @@ def _public_case_rows(repo: Path, cases: Sequence[str], suite: str = PUBLIC_SUIT
     rows = []
     for name in cases:
         folder = repo / suite / name
-        scans = sum(1 for line in (folder / "case.txt").read_text(encoding="utf-8").splitlines() if line.strip())
-        description = (folder / "description.txt").read_text(encoding="utf-8").strip().replace("|", "\\|")
+        scans = sum(1 for line in (folder / LOG_NAME).read_text(encoding="utf-8").splitlines() if line.strip())
+        description = (folder / DESCRIPTION_NAME).read_text(encoding="utf-8").strip().replace("|", "\\|")
         rows.append(f"| `{name}` | {scans} | {description} |")
     return "\n".join(rows)
 
 
 def template_values(repo: Path) -> dict[str, str]:
     """What the README and Makefile templates are filled in with."""
-    rules = _grading_rules(repo)
     public = _case_names(repo / PUBLIC_SUITE)
     hidden_suite, noise_hidden_suite = HIDDEN_SUITES
     count = len(public) + len(_case_names(repo / hidden_suite))
     noise_public = _case_names(repo / NOISE_PUBLIC_SUITE)
     noise_count = len(noise_public) + len(_case_names(repo / noise_hidden_suite))
     grades = []
-    for grade, per_case in rules.GRADE_THRESHOLDS:
-        meaning = {rules.POINTS_PER_CASE: " (every point)", rules.E_POINTS: " (every E point)"}.get(per_case, "")
+    for grade, per_case in config.GRADE_THRESHOLDS:
+        meaning = {config.POINTS_PER_CASE: " (every point)", config.E_POINTS: " (every E point)"}.get(per_case, "")
         grades.append(f"{grade} needs at least {per_case * count}{meaning}")
     return {
         "case_count": str(count),
         "public_count": str(len(public)),
         "hidden_count": str(count - len(public)),
-        "e_points": _points(rules.E_POINTS),
-        "c_points": _points(rules.C_POINTS),
-        "max_points": str(rules.POINTS_PER_CASE * count),
-        "public_max": str(rules.POINTS_PER_CASE * len(public)),
-        "grade_rules": ", ".join(grades) + f"; less is {rules.FAIL_GRADE}",
-        "cpu_per_scan": f"{rules.CPU_FACTOR * rules.REFERENCE_SECONDS_PER_SCAN:g}",
-        "cpu_floor": f"{rules.CPU_FLOOR_S:g}",
-        "scan_limit": f"{rules.default_scan_limit():g}",
+        "e_points": _points(config.E_POINTS),
+        "c_points": _points(config.C_POINTS),
+        "max_points": str(config.POINTS_PER_CASE * count),
+        "public_max": str(config.POINTS_PER_CASE * len(public)),
+        "grade_rules": ", ".join(grades) + f"; less is {config.FAIL_GRADE}",
+        "cpu_per_scan": f"{config.CPU_FACTOR * config.REFERENCE_SECONDS_PER_SCAN:g}",
+        "cpu_floor": f"{config.CPU_FLOOR_S:g}",
+        "scan_limit": f"{config.default_scan_limit():g}",
         "zoom_cells": str(ZOOM_CELLS),
         "difference_colours": _difference_colour_rows(),
-        "reference_ms": f"{rules.REFERENCE_SECONDS_PER_SCAN * 1000:g}",
-        "memory_mib": str(rules.AS_LIMIT_BYTES // 2**20),
+        "reference_ms": f"{config.REFERENCE_SECONDS_PER_SCAN * 1000:g}",
+        "memory_mib": str(config.AS_LIMIT_BYTES // 2**20),
         "public_cases": _public_case_rows(repo, public),
         "run_case": _RUN_CASE if _RUN_CASE in public else public[0] if public else "",
         "segments": str(DEFAULT_SEGMENTS),
         "noise_count": str(noise_count),
         "noise_public_count": str(len(noise_public)),
         "noise_hidden_count": str(noise_count - len(noise_public)),
-        "noise_points": _points(rules.NOISE_POINTS_PER_CASE),
-        "noise_margin": f"{rules.NOISE_FULL_POINTS_MARGIN:g}",
+        "noise_points": _points(config.NOISE_POINTS_PER_CASE),
+        "noise_margin": f"{config.NOISE_FULL_POINTS_MARGIN:g}",
         "noise_public_cases": _public_case_rows(repo, noise_public, NOISE_PUBLIC_SUITE),
     }
 

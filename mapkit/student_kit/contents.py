@@ -45,6 +45,10 @@ from enum import Enum
 from pathlib import Path
 from typing import NamedTuple
 
+from mapkit.core.case import DESCRIPTION_NAME, EXPECTED_DIR, LOG_NAME, PARAMS_NAME, case_folders
+from mapkit.core.expected import BOUNDS_NAME, C_MAP_NAME, E_MAP_NAME, INFLATED_NAME
+from mapkit.core.scan_changes import CHANGES_NAME
+from mapkit.grader.levels.noise_truth import DYNAMIC_NAME, SCORES_NAME, TRUTH_NAME
 from mapkit.shipping.closure import ClosureError, module_closure
 from mapkit.student_kit.template import Raytrace
 
@@ -83,22 +87,19 @@ RAYTRACE_CHECK = "mapping_assignment.raytrace_check"  # the stub variant's, from
 KIT_PACKAGE_DATA: tuple[str, ...] = ("mapping_assignment/replay_template.html",)
 
 PUBLIC_SUITE = "testcases/public"
+_EXPECTED_FILES = (INFLATED_NAME, C_MAP_NAME, E_MAP_NAME, BOUNDS_NAME)
 CASE_FILES: tuple[str, ...] = (
-    "case.txt",
-    "case.json",
-    "description.txt",
-    "expected/c_inflated_map.png",
-    "expected/c_map.png",
-    "expected/e_map.png",
-    "expected/touched_bounds.json",
-    "expected/scan_changes.json",
+    LOG_NAME,
+    PARAMS_NAME,
+    DESCRIPTION_NAME,
+    *(f"{EXPECTED_DIR}/{name}" for name in (*_EXPECTED_FILES, CHANGES_NAME)),
 )
 NOISE_PUBLIC_SUITE = "testcases/noise_public"
 NOISE_CASE_FILES: tuple[str, ...] = (
-    *(name for name in CASE_FILES if name != "expected/scan_changes.json"),
-    "expected/truth_map.png",
-    "expected/dynamic_cells.png",
-    "expected/noise_scores.json",
+    LOG_NAME,
+    PARAMS_NAME,
+    DESCRIPTION_NAME,
+    *(f"{EXPECTED_DIR}/{name}" for name in (*_EXPECTED_FILES, TRUTH_NAME, DYNAMIC_NAME, SCORES_NAME)),
 )
 
 _KIT_FILES_DIR = "mapkit/student_kit/kit_files"
@@ -123,7 +124,7 @@ class KitFile(NamedTuple):
 
 def _public_cases(repo: Path, name: str = PUBLIC_SUITE) -> list[str]:
     suite = repo / name
-    cases = sorted(path.name for path in suite.iterdir() if (path / "case.txt").is_file()) if suite.is_dir() else []
+    cases = [case.name for case in case_folders(suite)]
     if not cases:
         raise ContentsError(f"{suite}: no public case (a directory with case.txt); run make testcases")
     return cases

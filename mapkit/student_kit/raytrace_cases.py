@@ -30,6 +30,7 @@ import random
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from mapkit.core.cells import Cell
 from mapkit.student_kit.raytrace_check import MOVES, decode_moves
 from mapping_assignment.submission import load_submission, make_mapping
 
@@ -43,7 +44,6 @@ __all__ = [
     "traversal_data",
 ]
 
-Cell = tuple[int, int]
 Segment = tuple[Cell, Cell]
 
 DEFAULT_SEGMENTS = 3000

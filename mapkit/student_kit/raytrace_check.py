@@ -35,6 +35,7 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 from mapkit.core.case import COURSE_PARAMS
+from mapkit.core.cells import Cell
 from mapping_assignment.submission import SubmissionError, load_submission, make_mapping, student_traceback
 
 __all__ = [
@@ -53,7 +54,6 @@ __all__ = [
     "parse_segments",
 ]
 
-Cell = tuple[int, int]
 
 SEGMENTS_FILE = Path(__file__).with_name("raytrace_segments.json")
 # The step from one cell of a traversal to the next, by its letter in the segments file.

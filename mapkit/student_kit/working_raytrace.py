@@ -30,12 +30,13 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import NamedTuple
 
+from mapkit.core.cells import Cell
+
 __all__ = ["CALL_TIMEOUT_S", "PROBE_TIMEOUT_S", "Candidate", "candidates", "working_raytraces"]
 
 CALL_TIMEOUT_S = 2.0
 PROBE_TIMEOUT_S = 120.0
 
-Cell = tuple[int, int]
 # Called before the modules are imported: the student file imports the course's names (grid_map, local.*).
 _PREPARE = ("mapping_assignment.course_imports", "install_course_modules")
 

@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from mapkit.core.cells import OCCUPIED, cell_name
+from mapkit.core.cells import OCCUPIED, Bounds, cell_name
 from mapkit.core.run_facts import ChannelError, ScanFrame, UpdateFacts
 from mapkit.core.scan_changes import ChangeRecorder, ScanChanges
 from mapkit.grader import config
@@ -40,8 +40,6 @@ __all__ = [
     "compare_maps",
     "score_maps",
 ]
-
-Bounds = tuple[int, int, int, int]  # min_x, min_y, max_x, max_y, inclusive
 
 
 class Checks(NamedTuple):
