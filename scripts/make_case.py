@@ -29,7 +29,8 @@ from pathlib import Path
 
 from mapkit.core.case import COURSE_PARAMS, MapParams
 from scripts.case_dirs import build_case_directory
-from scripts.make_testcases import CaseSpec, generate_case
+from scripts.case_specs import CaseSpec
+from scripts.make_testcases import generate_case
 from scripts.simulate import (
     ConfigError,
     ScanConfig,

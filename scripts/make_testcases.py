@@ -22,141 +22,43 @@ with them.
 from __future__ import annotations
 
 import argparse
-import math
+import json
 import sys
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Literal, NamedTuple
 
 import numpy as np
 
 from mapkit.core.atomic_write import write_text_atomically
-from mapkit.core.case import COURSE_PARAMS, DESCRIPTION_NAME, EXPECTED_DIR, LOG_NAME, PARAMS_NAME, MapParams, load_case
+from mapkit.core.case import DESCRIPTION_NAME, EXPECTED_DIR, LOG_NAME, PARAMS_NAME, load_case
 from mapkit.core.course_log import write_log
 from mapkit.core.expected import write_expected
 from mapkit.core.render import read_map_png
 from mapkit.core.scan_changes import CHANGES_NAME, ChangesError, read_changes
 from mapkit.reference.outputs import compute_expected
-from scripts.recording import Recording, ScanSample, pair_scans
+from scripts.procedural import Candidate, Refusal, draw_candidate
+from scripts.recording import Recording, pair_scans
 from scripts.reference_changes import reference_changes
-from scripts.simulate import ScanConfig, WaypointPath, load_world, simulate
+from scripts.simulate import WaypointPath, load_world, simulate
 from scripts.simulate.world import find_world
+from scripts.term_record import RECORD_NAME, TermRecord, TermRecordError, installed_record, record_text
 
 from .case_dirs import build_case_directory, params_json
+from .case_specs import CASES, CaseSpec, odd_range_values
 from .make_noise_testcases import NOISE_CASES, generate_noise_all
 
 __all__ = [
-    "CASES",
-    "CaseSpec",
     "compare_trees",
     "course_specs",
     "generate_all",
     "generate_case",
     "generate_course",
+    "generate_term",
+    "generate_term_case",
     "main",
+    "write_candidate_case",
 ]
-
-Suite = Literal["public", "hidden"]
-TERM_RECORD_NAME = "term.json"  # scripts.term_record.RECORD_NAME: an installed term's hidden set
-
-
-class CaseSpec(NamedTuple):
-    """How one graded case is made."""
-
-    name: str
-    suite: Suite
-    description: str
-    world: str  # a ready world of scripts/worlds
-    seed: int
-    params: MapParams = COURSE_PARAMS
-    scan: ScanConfig = ScanConfig()
-    waypoints: tuple[tuple[float, float], ...] | None = None  # None: the world's own trajectory
-    laps: int = 1  # the waypoints driven this many times
-    duration: float | None = None  # seconds; None: until the trajectory ends
-    odd_ranges: float = 0.0  # share of beams replaced by the edge values of ``odd_range_values``
-
-
-def odd_range_values(scan: ScanSample) -> tuple[float, ...]:
-    """Readings every solution must skip: no return, too short, on the limits, zero."""
-    range_min, range_max = float(scan.range_min), float(scan.range_max)
-    return (0.0, range_min / 2, range_min, range_max, math.inf, math.nan)
-
-
-CASES: tuple[CaseSpec, ...] = (
-    CaseSpec(
-        "square_room",
-        "public",
-        "The course's setting: a square room, one loop along the walls, the course's map and laser.",
-        "square_room",
-        seed=1,
-    ),
-    CaseSpec(
-        "corridor_past_the_map_edge",
-        "public",
-        "The map is a window on a corridor: the robot drives in past the left edge and out past the right, "
-        "and beams end on and cross all four edges (bounds checks).",
-        "corridor",
-        seed=2,
-        params=COURSE_PARAMS._replace(origin_x=-2.5, origin_y=-1.0, width=200, height=120),
-    ),
-    CaseSpec(
-        "odd_ranges_half_turn",
-        "public",
-        "A 180-degree laser from -90 degrees with inf, nan, 0, too-short and exactly range_min/range_max readings.",
-        "office",
-        seed=3,
-        scan=ScanConfig(beams=181, angle_min=-math.pi / 2, angle_max=math.pi / 2, dropout=0.02, nan_rate=0.02),
-        odd_ranges=0.05,
-        duration=60.0,
-    ),
-    CaseSpec(
-        "coarse_map_thin_walls",
-        "public",
-        "Thin partitions and revisits on a 0.05 m, 140x130-cell map with its origin off-centre and radius 3.",
-        "cluttered_lab",
-        seed=4,
-        params=MapParams("odom", 0.05, 140, 130, -3.6, -3.3, 0.0, 3),
-        scan=ScanConfig(noise=0.01),
-    ),
-    CaseSpec(
-        "long_office_tour",
-        "hidden",
-        "A long run: the office tour twice, over 1500 scans, with a little range noise.",
-        "office",
-        seed=11,
-        scan=ScanConfig(noise=0.005),
-        laps=2,
-    ),
-    CaseSpec(
-        "robot_leaves_the_map",
-        "hidden",
-        "The map covers a corner of the room only: the robot itself drives out of the map; odd readings too.",
-        "square_room",
-        seed=12,
-        params=COURSE_PARAMS._replace(origin_x=-0.6, origin_y=-0.4, width=160, height=150),
-        odd_ranges=0.03,
-    ),
-    CaseSpec(
-        "fine_map_wide_radius",
-        "hidden",
-        "A 0.02 m, 380x360-cell map with radius 8 and a 180-beam laser in the cluttered lab.",
-        "cluttered_lab",
-        seed=13,
-        params=MapParams("odom", 0.02, 380, 360, -3.5, -3.4, 0.0, 8),
-        scan=ScanConfig(beams=180, noise=0.01, dropout=0.01),
-        duration=60.0,
-    ),
-    CaseSpec(
-        "rear_laser_revisits",
-        "hidden",
-        "A laser from -2.0 to 1.0 rad, corridor there and back: free beams cross cells that were walls.",
-        "corridor",
-        seed=14,
-        scan=ScanConfig(beams=120, angle_min=-2.0, angle_max=1.0, noise=0.02, nan_rate=0.01),
-        odd_ranges=0.02,
-    ),
-)
 
 
 def _with_odd_ranges(recording: Recording, share: float, rng: np.random.Generator) -> Recording:
@@ -249,22 +151,49 @@ def _same_changes(wanted: Path, actual: Path) -> bool:
     )
 
 
+def write_candidate_case(drawn: Candidate, directory: Path) -> int:
+    """Write the case of the candidate ``drawn`` into ``directory``; its number of scans.
+
+    Its world goes through a file, as every case's does, for the time it is simulated.
+    """
+    with tempfile.TemporaryDirectory(prefix="term-world-") as worlds:
+        world_file = Path(worlds) / f"{drawn.name}.json"
+        world_file.write_text(json.dumps(drawn.world, indent=1) + "\n", encoding="utf-8")
+        return generate_case(drawn.with_world_file(world_file), directory)
+
+
+def generate_term_case(seed: int, index: int, scans: tuple[int, int], directory: Path) -> int:
+    """Write candidate ``index`` of ``seed`` into ``directory``; its scans (``TermRecordError`` if it is refused)."""
+    drawn = draw_candidate(seed, index, scans)
+    if isinstance(drawn, Refusal):
+        raise TermRecordError(f"candidate {index} of seed {seed} is refused by this generator: {drawn.reason}")
+    return write_candidate_case(drawn, directory)
+
+
+def generate_term(hidden: Path, record: TermRecord, progress: bool = False) -> None:
+    """Regenerate the set of ``record`` into the folder ``hidden``, each case replacing its old one once complete."""
+    for name, index in record.cases:
+        scans = build_case_directory(
+            hidden / name, lambda staging, index=index: generate_term_case(record.seed, index, record.scans, staging)
+        )
+        if progress:
+            print(f"{hidden.name}/{name}: {scans} scans (term seed {record.seed}, candidate {index})", file=sys.stderr)
+    write_text_atomically(hidden / RECORD_NAME, record_text(record))
+
+
 def course_specs(testcases: Path) -> tuple[CaseSpec, ...]:
     """The specifications of ``CASES`` that make the graded cases of ``testcases``.
 
     A term installed by ``scripts.new_term`` (``hidden/term.json``) brings
     its own hidden cases, so the course's hidden specifications are left out.
     """
-    if (testcases / "hidden" / TERM_RECORD_NAME).is_file():
+    if (testcases / "hidden" / RECORD_NAME).is_file():
         return tuple(spec for spec in CASES if spec.suite != "hidden")
     return CASES
 
 
 def generate_course(out: Path, testcases: Path, progress: bool = False) -> None:
     """Regenerate the graded cases of ``testcases`` under ``out``: ``CASES``, or the installed term's hidden set."""
-    # The procedural cases are made of this module's CaseSpec, so their module is imported once this one is.
-    from scripts.term_record import generate_term, installed_record
-
     record = installed_record(testcases / "hidden")
     generate_all(out, course_specs(testcases), progress)
     if record is not None:
@@ -272,8 +201,6 @@ def generate_course(out: Path, testcases: Path, progress: bool = False) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from scripts.term_record import TermRecordError
-
     parser = argparse.ArgumentParser(prog="python -m scripts.make_testcases", description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, default=Path("testcases"), help="the cases' folder (default: %(default)s)")
     parser.add_argument("--check", action="store_true", help="regenerate elsewhere and compare with --out")

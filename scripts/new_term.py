@@ -56,10 +56,11 @@ from mapkit.grader.sandbox.cgroup import available_cores
 from mapkit.grader.sandbox.jail import MODE_NAMES
 from mapkit.grader.suite import count_cases
 from scripts.case_dirs import build_case_directory
+from scripts.make_testcases import write_candidate_case
 from scripts.procedural import Candidate, EdgeCoverage, Refusal, draw_candidate, edge_coverage
 from scripts.procedural.repeats import PublicRuns, case_poses, load_public_runs
 from scripts.simulate import world_from_json
-from scripts.term_record import RECORD_NAME, TermRecord, record_text, write_candidate_case
+from scripts.term_record import RECORD_NAME, TermRecord, record_text
 
 __all__ = ["TermError", "TermSettings", "build_term", "main", "write_term"]
 

@@ -13,36 +13,28 @@ True
 >>> read_record_text('{"seed": 1, "scans": [300, 900], "cases": [{"name": "a"}]}', "term.json")
 Traceback (most recent call last):
 ...
-scripts.term_record.TermRecordError: term.json: field cases[0].candidate must be a whole number, 0 or more
+scripts.term_record.TermRecordError: term.json: field cases[0].candidate must be a whole number >= 0, not None
 """
 
 from __future__ import annotations
 
 import json
-import sys
-import tempfile
 from pathlib import Path
 from typing import Any, NamedTuple
 
-from mapkit.core.atomic_write import write_text_atomically
-from scripts.case_dirs import build_case_directory
-from scripts.make_testcases import TERM_RECORD_NAME, generate_case
-from scripts.procedural import Candidate, Refusal, draw_candidate
+from mapkit.core.json_fields import json_object, whole_number
 
 __all__ = [
     "RECORD_NAME",
     "TermRecord",
     "TermRecordError",
-    "generate_term",
-    "generate_term_case",
     "installed_record",
     "read_record",
     "read_record_text",
     "record_text",
-    "write_candidate_case",
 ]
 
-RECORD_NAME = TERM_RECORD_NAME
+RECORD_NAME = "term.json"  # in the hidden folder: an installed term's recipe
 
 
 class TermRecordError(ValueError):
@@ -66,19 +58,12 @@ def record_text(record: TermRecord) -> str:
 
 
 def _whole(value: Any, source: str, field: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-        raise TermRecordError(f"{source}: field {field} must be a whole number, 0 or more")
-    return value
+    return whole_number(value, f"{source}: field {field}", TermRecordError)
 
 
 def read_record_text(text: str, source: str) -> TermRecord:
     """The record in ``text``, the content of the file ``source``."""
-    try:
-        document = json.loads(text)
-    except json.JSONDecodeError as error:
-        raise TermRecordError(f"{source}: not JSON ({error.msg} at line {error.lineno})") from None
-    if not isinstance(document, dict):
-        raise TermRecordError(f"{source}: must hold an object with seed, scans and cases")
+    document = json_object(text, source, TermRecordError, "an object with seed, scans and cases")
     seed = _whole(document.get("seed"), source, "seed")
     scans = document.get("scans")
     if not isinstance(scans, list) or len(scans) != 2:
@@ -103,37 +88,7 @@ def read_record(path: Path) -> TermRecord:
     return read_record_text(text, str(path))
 
 
-def write_candidate_case(drawn: Candidate, directory: Path) -> int:
-    """Write the case of the candidate ``drawn`` into ``directory``; its number of scans.
-
-    Its world goes through a file, as every case's does, for the time it is simulated.
-    """
-    with tempfile.TemporaryDirectory(prefix="term-world-") as worlds:
-        world_file = Path(worlds) / f"{drawn.name}.json"
-        world_file.write_text(json.dumps(drawn.world, indent=1) + "\n", encoding="utf-8")
-        return generate_case(drawn.with_world_file(world_file), directory)
-
-
-def generate_term_case(seed: int, index: int, scans: tuple[int, int], directory: Path) -> int:
-    """Write candidate ``index`` of ``seed`` into ``directory``; its scans (``TermRecordError`` if it is refused)."""
-    drawn = draw_candidate(seed, index, scans)
-    if isinstance(drawn, Refusal):
-        raise TermRecordError(f"candidate {index} of seed {seed} is refused by this generator: {drawn.reason}")
-    return write_candidate_case(drawn, directory)
-
-
 def installed_record(hidden: Path) -> TermRecord | None:
     """The record of the term installed in the hidden folder ``hidden``, or None when its cases are the course's own."""
     path = hidden / RECORD_NAME
     return read_record(path) if path.is_file() else None
-
-
-def generate_term(hidden: Path, record: TermRecord, progress: bool = False) -> None:
-    """Regenerate the set of ``record`` into the folder ``hidden``, each case replacing its old one once complete."""
-    for name, index in record.cases:
-        scans = build_case_directory(
-            hidden / name, lambda staging, index=index: generate_term_case(record.seed, index, record.scans, staging)
-        )
-        if progress:
-            print(f"{hidden.name}/{name}: {scans} scans (term seed {record.seed}, candidate {index})", file=sys.stderr)
-    write_text_atomically(hidden / RECORD_NAME, record_text(record))

@@ -119,12 +119,12 @@ def test_without_course_cases_json_the_total_says_no_grade_only(public_only: Pat
 @pytest.mark.parametrize(
     ("text", "field"),
     [
-        ('{"hidden_cases": {"hidden": -1}}', "field hidden_cases.hidden must be a whole number of cases"),
-        ('{"hidden_cases": {"hidden": true}}', "field hidden_cases.hidden must be a whole number of cases"),
+        ('{"hidden_cases": {"hidden": -1}}', "field hidden_cases.hidden must be a whole number >= 0"),
+        ('{"hidden_cases": {"hidden": true}}', "field hidden_cases.hidden must be a whole number >= 0"),
         ('{"hidden_cases": {"noise_hidden": 3}}', "field hidden_cases.hidden is missing"),
         ('{"hidden": 4}', "field hidden_cases is missing"),
         ('{"hidden_cases": [4]}', "field hidden_cases must be an object"),
-        ("{hidden: 4", "not JSON"),
+        ("{hidden: 4", "1: not valid JSON"),
     ],
 )
 def test_a_bad_course_cases_json_is_named_and_grading_goes_on(
@@ -135,7 +135,7 @@ def test_a_bad_course_cases_json_is_named_and_grading_goes_on(
     path.write_text(text, encoding="utf-8")
     assert grade(STUB, "--testcases", testcases, "--suite", "public") == 0
     captured = capsys.readouterr()
-    assert f"warning: {path}: {field}" in captured.err, captured.err
+    assert f"warning: {path}:" in captured.err and field in captured.err, captured.err
     assert f"public cases: 0/{config.POINTS_PER_CASE}; no grade without the course's hidden cases" in captured.out
 
 

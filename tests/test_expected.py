@@ -158,7 +158,7 @@ def test_maps_of_different_sizes_are_named(written: tuple[Expected, Path]) -> No
     ("text", "problem"),
     [
         ('{"format":1,"scans":', "not valid JSON"),
-        ("[]", "exactly the keys"),
+        ("[]", "expected an object, not list"),
         ('{"format":2,"scans":0,"bounds":[]}', "format 2 is not 1"),
         ('{"format":true,"scans":0,"bounds":[]}', "format True is not 1"),
         ('{"format":1,"scans":2,"bounds":[null]}', '"scans" is 2 but "bounds" has 1 entries'),

@@ -12,9 +12,10 @@ import pytest
 from conftest import REPO
 from mapkit.grader.audit.catalogue import Entry
 from mapkit.grader.audit.matrix import CaseColumn, Matrix, Outcome, Row
-from scripts.make_testcases import CASES, compare_trees, course_specs
+from scripts.case_specs import CASES
+from scripts.make_testcases import compare_trees, course_specs, generate_term
 from scripts.new_term import SUMMARY_NAME, TermError, TermSettings, main, write_term
-from scripts.term_record import RECORD_NAME, TermRecord, generate_term, read_record
+from scripts.term_record import RECORD_NAME, TermRecord, read_record
 
 MISTAKES = ("round_cells", "floor_cells", "square_inflation")
 SHORT = (300, 400)  # scans: a case is made in about a second

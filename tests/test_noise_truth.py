@@ -64,7 +64,7 @@ def test_truth_movers_map_of_another_size_is_refused(tmp_path):
 @pytest.mark.parametrize(
     ("text", "says"),
     [
-        ("{not json", "not JSON text"),
+        ("{not json", "not valid JSON"),
         ('{"format": 2}', "not a format 1 score file"),
         ('{"format": 1, "naive": {}}', "no counting, one_hit scores"),
     ],
@@ -81,7 +81,9 @@ def test_truth_score_with_a_wrong_field_is_named(tmp_path):
     document = json.loads((tmp_path / SCORES_NAME).read_text())
     document["counting"]["f1"] = "high"
     (tmp_path / SCORES_NAME).write_text(json.dumps(document))
-    with pytest.raises(ExpectedError, match=re.escape("noise_scores.json: counting.f1: expected a number, got 'high'")):
+    with pytest.raises(
+        ExpectedError, match=re.escape("noise_scores.json: counting.f1 must be a finite number, not 'high'")
+    ):
         read_noise_truth(tmp_path)
     del document["counting"]["f1"]
     (tmp_path / SCORES_NAME).write_text(json.dumps(document))

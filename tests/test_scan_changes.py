@@ -97,7 +97,7 @@ def _packed(data: bytes) -> str:
     ("text", "message"),
     [
         ("{", r"c.json:1: not valid JSON"),
-        ('{"format": 1}', "expected an object with exactly the keys format, width"),
+        ('{"format": 1}', 'expected an object with exactly the keys "format", "width"'),
         (_document(format=2), "format 2 is not 1; regenerate it"),
         (_document(format=True), "format True is not 1"),
         (_document(width=-1), '"width" must be a whole number >= 0'),

@@ -11,7 +11,8 @@ from conftest import REPO
 from mapkit.core.case import COURSE_PARAMS, load_case
 from mapkit.core.expected import read_expected
 from mapkit.core.scan_changes import CHANGES_NAME
-from scripts.make_testcases import CASES, compare_trees, course_specs, generate_case, generate_course
+from scripts.case_specs import CASES
+from scripts.make_testcases import compare_trees, course_specs, generate_case, generate_course
 from scripts.term_record import installed_record
 
 TESTCASES = REPO / "testcases"

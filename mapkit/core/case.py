@@ -12,12 +12,12 @@ a suite is a folder of case folders (``case_folders``).
 from __future__ import annotations
 
 import json
-import math
 import os
 from pathlib import Path
 from typing import NamedTuple
 
 from mapkit.core.course_log import ScanRecord, parse_log
+from mapkit.core.json_fields import finite_number, json_object, whole_number
 
 __all__ = [
     "COURSE_PARAMS",
@@ -122,12 +122,7 @@ def read_params(path: Path) -> MapParams:
     """Read a ``case.json``; a missing file or key means the course's value."""
     if not path.is_file():
         return COURSE_PARAMS
-    try:
-        raw = json.loads(path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as err:
-        raise CaseError(f"{path}:{err.lineno}: not valid JSON: {err.msg}") from None
-    if not isinstance(raw, dict):
-        raise CaseError(f"{path}: expected a JSON object of map parameters")
+    raw = json_object(path.read_text(encoding="utf-8"), str(path), CaseError, "a JSON object of map parameters")
     unknown = sorted(set(raw) - set(MapParams._fields))
     if unknown:
         raise CaseError(f"{path}: unknown key {unknown[0]!r}; the keys are {', '.join(MapParams._fields)}")
@@ -143,12 +138,8 @@ def _check_param(path: Path, key: str, value: object) -> object:
             raise CaseError(f"{path}: 'frame_id' must be a non-empty string, not {value!r}")
         return value
     if key in ("width", "height", "radius"):
-        if not isinstance(value, int) or isinstance(value, bool) or value < (0 if key == "radius" else 1):
-            least = "0" if key == "radius" else "1"
-            raise CaseError(f"{path}: {key!r} must be a whole number of cells >= {least}, not {value!r}")
-        return value
-    if not isinstance(value, int | float) or isinstance(value, bool) or not math.isfinite(value):
-        raise CaseError(f"{path}: {key!r} must be a finite number, not {value!r}")
+        return whole_number(value, f"{path}: {key!r}", CaseError, minimum=0 if key == "radius" else 1)
+    value = finite_number(value, f"{path}: {key!r}", CaseError)
     if key == "resolution" and value <= 0:
         raise CaseError(f"{path}: 'resolution' must be positive, not {value!r}")
     return float(value)

@@ -27,12 +27,13 @@ from __future__ import annotations
 import json
 import zlib
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
 from mapkit.core.atomic_write import write_text_atomically
 from mapkit.core.cells import CELL_VALUES, Bounds
+from mapkit.core.json_fields import cell_box, exact_keys, is_whole_number, json_object
 from mapkit.core.render import read_map_png, write_map_png
 from mapkit.core.scan_changes import CHANGES_NAME, ChangesError, ReferenceChanges, read_changes, write_changes
 
@@ -90,39 +91,21 @@ def parse_bounds_json(text: str, source: str, width: int, height: int) -> list[B
     ...
     mapkit.core.expected.ExpectedError: b.json: bounds[0] is [0, 1, 5, 2], outside the 5x3 map or min > max
     """
-    try:
-        document = json.loads(text)
-    except json.JSONDecodeError as err:
-        raise ExpectedError(
-            f"{source}:{err.lineno}: not valid JSON ({err.msg}); regenerate the expected outputs"
-        ) from None
-    if not isinstance(document, dict) or set(document) != {"format", "scans", "bounds"}:
-        raise ExpectedError(f'{source}: expected an object with exactly the keys "format", "scans" and "bounds"')
-    if not _is_count(document["format"]) or document["format"] != BOUNDS_FORMAT:
+    document = json_object(text, source, ExpectedError)
+    exact_keys(document, ("format", "scans", "bounds"), source, ExpectedError)
+    if not is_whole_number(document["format"]) or document["format"] != BOUNDS_FORMAT:
         raise ExpectedError(
             f"{source}: format {document['format']!r} is not {BOUNDS_FORMAT}; regenerate it with this kit's version"
         )
     entries = document["bounds"]
     if not isinstance(entries, list):
         raise ExpectedError(f'{source}: "bounds" must be a list, one entry per scan')
-    if not _is_count(document["scans"]) or document["scans"] != len(entries):
+    if not is_whole_number(document["scans"]) or document["scans"] != len(entries):
         raise ExpectedError(f'{source}: "scans" is {document["scans"]!r} but "bounds" has {len(entries)} entries')
-    return [_parse_box(entry, f"{source}: bounds[{index}]", width, height) for index, entry in enumerate(entries)]
-
-
-def _is_count(value: Any) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool) and value >= 0
-
-
-def _parse_box(entry: Any, where: str, width: int, height: int) -> Bounds | None:
-    if entry is None:
-        return None
-    if not (isinstance(entry, list) and len(entry) == 4 and all(_is_count(value) for value in entry)):
-        raise ExpectedError(f"{where} is {entry!r}, expected null or [min_x, min_y, max_x, max_y] of whole numbers")
-    min_x, min_y, max_x, max_y = entry
-    if not (min_x <= max_x < width and min_y <= max_y < height):
-        raise ExpectedError(f"{where} is {entry!r}, outside the {width}x{height} map or min > max")
-    return (min_x, min_y, max_x, max_y)
+    return [
+        cell_box(entry, f"{source}: bounds[{index}]", width, height, ExpectedError)
+        for index, entry in enumerate(entries)
+    ]
 
 
 def _check(expected: Expected, where: str) -> None:
@@ -137,7 +120,7 @@ def _check(expected: Expected, where: str) -> None:
     height, width = expected.c_map.shape
     for index, box in enumerate(expected.touched_bounds):
         values = None if box is None else [int(v) if isinstance(v, int | np.integer) else v for v in box]
-        _parse_box(values, f"{where}: bounds[{index}]", width, height)
+        cell_box(values, f"{where}: bounds[{index}]", width, height, ExpectedError)
     if expected.changes is not None:
         _check_changes(expected.changes, expected, where)
 

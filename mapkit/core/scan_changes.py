@@ -46,6 +46,7 @@ import numpy as np
 
 from mapkit.core.atomic_write import write_text_atomically
 from mapkit.core.cells import Bounds
+from mapkit.core.json_fields import cell_box, exact_keys, is_whole_number, json_object, whole_number
 
 __all__ = [
     "CHANGES_FORMAT",
@@ -236,32 +237,14 @@ _KEYS = ("format", "width", "height", "scans", "cells", "counts", "indices", "va
 
 
 def _count(document: dict[str, Any], key: str, source: str) -> int:
-    value = document[key]
-    if not isinstance(value, int) or isinstance(value, bool) or value < 0:
-        raise ChangesError(f'{source}: "{key}" must be a whole number >= 0, not {value!r}')
-    return value
-
-
-def _box(entry: Any, where: str, width: int, height: int) -> Bounds | None:
-    if entry is None:
-        return None
-    if not (isinstance(entry, list) and len(entry) == 4 and all(type(value) is int for value in entry)):
-        raise ChangesError(f"{where} is {entry!r}, expected null or [min_x, min_y, max_x, max_y] of whole numbers")
-    min_x, min_y, max_x, max_y = entry
-    if not (0 <= min_x <= max_x < width and 0 <= min_y <= max_y < height):
-        raise ChangesError(f"{where} is {entry!r}, outside the {width}x{height} map or min > max")
-    return (min_x, min_y, max_x, max_y)
+    return whole_number(document[key], f'{source}: "{key}"', ChangesError)
 
 
 def parse_changes_json(text: str, source: str) -> ReferenceChanges:
     """The changes in a ``scan_changes.json``; ``ChangesError`` naming ``source`` and the field when malformed."""
-    try:
-        document = json.loads(text)
-    except json.JSONDecodeError as err:
-        raise ChangesError(f"{source}:{err.lineno}: not valid JSON ({err.msg}); regenerate the file") from None
-    if not isinstance(document, dict) or sorted(document) != sorted(_KEYS):
-        raise ChangesError(f"{source}: expected an object with exactly the keys {', '.join(_KEYS)}")
-    if type(document["format"]) is not int or document["format"] != CHANGES_FORMAT:
+    document = json_object(text, source, ChangesError)
+    exact_keys(document, _KEYS, source, ChangesError)
+    if not is_whole_number(document["format"]) or document["format"] != CHANGES_FORMAT:
         raise ChangesError(
             f"{source}: format {document['format']!r} is not {CHANGES_FORMAT}; regenerate it with this kit's version"
         )
@@ -287,7 +270,10 @@ def parse_changes_json(text: str, source: str) -> ReferenceChanges:
     entries = document["bounds"]
     if not isinstance(entries, list) or len(entries) != scans:
         raise ChangesError(f'{source}: "bounds" must be a list of one entry per scan ({scans})')
-    bounds = [_box(entry, f"{source}: bounds[{index}]", width, height) for index, entry in enumerate(entries)]
+    bounds = [
+        cell_box(entry, f"{source}: bounds[{index}]", width, height, ChangesError)
+        for index, entry in enumerate(entries)
+    ]
     return ReferenceChanges(ScanChanges(width, height, starts, cells, values.copy()), bounds)
 
 

@@ -21,7 +21,7 @@ total says only that it is no grade.
 ...     parse_course_cases('{"hidden_cases": {"hidden": "four"}}', "course_cases.json")
 ... except CourseCasesError as error:
 ...     print(error)
-course_cases.json: field hidden_cases.hidden must be a whole number of cases, 0 or more, not 'four'
+course_cases.json: field hidden_cases.hidden must be a whole number >= 0, not 'four'
 """
 
 from __future__ import annotations
@@ -30,7 +30,8 @@ import json
 from collections.abc import Mapping
 from pathlib import Path
 
-from mapkit.grader.suite import count_cases
+from mapkit.core.case import case_folders
+from mapkit.core.json_fields import json_object, whole_number
 
 __all__ = [
     "COURSE_CASES_NAME",
@@ -62,25 +63,18 @@ def course_cases_text(hidden_cases: Mapping[str, int]) -> str:
 
 def parse_course_cases(text: str, source: str) -> dict[str, int]:
     """The hidden suites' case counts in ``text``, the content of the file ``source``."""
-    try:
-        document = json.loads(text)
-    except json.JSONDecodeError as error:
-        raise CourseCasesError(f"{source}: not JSON ({error.msg} at line {error.lineno})") from None
-    if not isinstance(document, dict) or HIDDEN_CASES_FIELD not in document:
+    document = json_object(text, source, CourseCasesError)
+    if HIDDEN_CASES_FIELD not in document:
         raise CourseCasesError(f"{source}: field {HIDDEN_CASES_FIELD} is missing; rebuild the kit")
     counts = document[HIDDEN_CASES_FIELD]
     if not isinstance(counts, dict):
         raise CourseCasesError(
             f"{source}: field {HIDDEN_CASES_FIELD} must be an object of suite: count, not {counts!r}"
         )
-    for suite, count in counts.items():
-        # bool is an int to Python, but true is no number of cases.
-        if isinstance(count, bool) or not isinstance(count, int) or count < 0:
-            raise CourseCasesError(
-                f"{source}: field {HIDDEN_CASES_FIELD}.{suite} must be a whole number of cases, 0 or more, "
-                f"not {count!r}"
-            )
-    return dict(counts)
+    return {
+        suite: whole_number(count, f"{source}: field {HIDDEN_CASES_FIELD}.{suite}", CourseCasesError)
+        for suite, count in counts.items()
+    }
 
 
 def hidden_case_count(testcases: Path, suite: str) -> int | None:
@@ -91,7 +85,7 @@ def hidden_case_count(testcases: Path, suite: str) -> int | None:
     """
     folder = testcases / suite
     if folder.is_dir():
-        return count_cases(folder)
+        return len(case_folders(folder))
     path = testcases / COURSE_CASES_NAME
     if not path.is_file():
         return None

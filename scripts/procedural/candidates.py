@@ -25,7 +25,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from mapkit.core.case import Case, MapParams
-from scripts.make_testcases import CaseSpec
+from scripts.case_specs import CaseSpec
 from scripts.simulate import ScanConfig, World, plan_motion, world_from_json
 from scripts.simulate.scan_model import COURSE_ANGLE_MAX, scan_header
 from scripts.simulate.trajectory import Motion, TrajectoryError

@@ -17,7 +17,7 @@ from typing import NamedTuple
 import numpy as np
 
 from mapkit.core.case import LOG_NAME, Case, load_case
-from scripts.make_testcases import CASES, CaseSpec
+from scripts.case_specs import CASES, CaseSpec
 from scripts.simulate import WaypointPath, World, find_world, load_world
 
 __all__ = ["POSE_SHARE", "POSE_TOLERANCE", "PublicRuns", "canonical_geometry", "case_poses", "load_public_runs"]

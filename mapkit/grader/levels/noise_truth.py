@@ -32,6 +32,7 @@ import numpy as np
 from mapkit.core.atomic_write import write_text_atomically
 from mapkit.core.cells import OCCUPIED, UNKNOWN
 from mapkit.core.expected import ExpectedError
+from mapkit.core.json_fields import finite_number, json_object
 from mapkit.core.render import read_map_png, write_map_png
 from mapkit.grader.levels.noise_score import NoiseScore
 
@@ -98,10 +99,7 @@ def _read_map(path: Path) -> np.ndarray:
 def _score(value: Any, where: str) -> NoiseScore:
     if not isinstance(value, dict) or set(value) != set(NoiseScore._fields):
         raise ExpectedError(f"{where}: expected an object with the keys {', '.join(NoiseScore._fields)}")
-    for key, number in value.items():
-        if isinstance(number, bool) or not isinstance(number, int | float):
-            raise ExpectedError(f"{where}.{key}: expected a number, got {number!r}")
-    return NoiseScore(**value)
+    return NoiseScore(**{key: finite_number(number, f"{where}.{key}", ExpectedError) for key, number in value.items()})
 
 
 def read_noise_truth(directory: Path) -> NoiseTruth:
@@ -116,12 +114,13 @@ def read_noise_truth(directory: Path) -> NoiseTruth:
         )
     path = directory / SCORES_NAME
     try:
-        document = json.loads(path.read_text(encoding="utf-8"))
+        text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ExpectedError(f"{path}: missing; regenerate the noisy cases (make testcases)") from None
-    except (UnicodeDecodeError, json.JSONDecodeError) as err:
-        raise ExpectedError(f"{path}: not JSON text ({err}); regenerate the noisy cases (make testcases)") from None
-    if not isinstance(document, dict) or document.get("format") != SCORES_FORMAT:
+    except UnicodeDecodeError as err:
+        raise ExpectedError(f"{path}: not text ({err}); regenerate the noisy cases (make testcases)") from None
+    document = json_object(text, str(path), ExpectedError)
+    if document.get("format") != SCORES_FORMAT:
         raise ExpectedError(f"{path}: not a format {SCORES_FORMAT} score file; regenerate it with this kit's version")
     missing = [name for name in _SCORED if name not in document]
     if missing:
