@@ -17,15 +17,21 @@ import pytest
 
 from mapkit.core.case import DESCRIPTION_NAME, LOG_NAME, PARAMS_NAME, MapParams, load_case, params_to_json
 from mapkit.core.expected import write_expected
-from mapkit.grader.audit import catalogue
+from mapkit.grader import cli
 from mapkit.grader.audit.catalogue import CONTROL, load_entries
 from mapkit.grader.audit.errors import AuditError
 from mapkit.grader.audit.findings import find_findings
 from mapkit.grader.audit.matrix import audit_case_paths, run_matrix
 from mapkit.grader.audit.report import column_labels, write_audit
-from mapkit.grader.cli import main
+from mapkit.grader.staff import staff_tools
 from mapkit.reference.catalogue import MISTAKES
 from mapkit.reference.outputs import compute_expected
+
+
+def main(argv: list[str]) -> int:
+    """The grader's command line as ``python -m mapkit.grader`` runs it in this checkout: with the staff's tools."""
+    return cli.main(argv, staff=staff_tools())
+
 
 PARAMS = MapParams("odom", 0.1, 20, 20, 0.0, 0.0, 0.0, 2)
 QUARTER = 1.5707963267948966
@@ -151,10 +157,10 @@ def test_audit_names_an_unknown_mistake(testcases: Path, tmp_path: Path, capsys)
     assert "no mistake 'no_such_slip' in the catalogue" in capsys.readouterr().err
 
 
-def test_audit_without_the_catalogue_says_it_is_the_staffs(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(catalogue, "CATALOGUE_MODULE", "reference.no_such_catalogue")
-    with pytest.raises(AuditError, match="only the staff's checkout"):
-        load_entries()
+def test_audit_without_the_staffs_tools_says_it_is_the_staffs(tmp_path: Path, capsys) -> None:
+    assert cli.main(["audit", "--out", str(tmp_path / "audit")], staff=None) == 2
+    assert "only the staff's checkout of the kit holds" in capsys.readouterr().err
+    assert not (tmp_path / "audit").exists()
 
 
 def test_readme_matrix_lists_every_catalogue_mistake_at_its_level() -> None:

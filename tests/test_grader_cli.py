@@ -18,6 +18,7 @@ from mapkit.core.expected import read_expected
 from mapkit.core.render import picture_scale, read_map_png
 from mapkit.grader import config
 from mapkit.grader.cli import main
+from mapkit.grader.staff import staff_tools
 
 CASE_KEYS = {"name", "hidden", "verdict", "e", "c", "points", "max_points", "checks", "time_s", "wall_s", "message"}
 LIMITS = ["--cpu-limit", "5", "--wall-limit", "10", "--jobs", "2"]
@@ -41,7 +42,8 @@ def suite(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def grade(*args: object) -> int:
-    return main(["grade", *(str(arg) for arg in args), *LIMITS])
+    """The grader as ``python -m mapkit.grader`` runs it in this checkout: with the staff's tools."""
+    return main(["grade", *(str(arg) for arg in args), *LIMITS], staff=staff_tools())
 
 
 def test_reference_gets_every_point_and_grade_c(suite: Path, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:

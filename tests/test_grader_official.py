@@ -8,8 +8,14 @@ from pathlib import Path
 import pytest
 
 from conftest import REFERENCE
-from mapkit.grader.cli import main
+from mapkit.grader import cli
 from mapkit.grader.config import POINTS_PER_CASE
+from mapkit.grader.staff import staff_tools
+
+
+def main(argv: list[str]) -> int:
+    """The grader's command line as ``python -m mapkit.grader`` runs it in this checkout: with the staff's tools."""
+    return cli.main(argv, staff=staff_tools())
 
 
 @pytest.mark.slow

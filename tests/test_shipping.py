@@ -97,3 +97,14 @@ def test_closure_gives_a_substitute_under_the_modules_name(tmp_path: Path) -> No
     files = module_closure(["kit.run", "kit.extra"], repo, (), {"kit.shared": "", "kit.extra": "import json\n"})
     assert files[PurePosixPath("kit/shared.py")] == ""
     assert files[PurePosixPath("kit/extra.py")] == "import json\n"
+
+
+def test_closure_leaves_out_an_optional_import_without_refusing_it(tmp_path: Path) -> None:
+    source = (
+        "try:\n    from mapkit.reference import fast\nexcept ModuleNotFoundError:\n    fast = None\n"
+        "try:\n    import kit.unused\nexcept ValueError:\n    pass\n"
+    )
+    repo = make_repository(tmp_path, {**BASE, "kit/run.py": source})
+    files = module_closure(["kit.run"], repo, ())
+    # The import a ModuleNotFoundError handler covers is not followed; one under another handler is.
+    assert sorted(map(str, files)) == ["kit/__init__.py", "kit/run.py", "kit/unused.py"]

@@ -79,8 +79,11 @@ MAPPING_ASSIGNMENT = [
 KIT_LIBRARY = [
     "__init__.py",
     *(f"core/{name}.py" for name in "__init__ atomic_write case cells course_log expected protocol render".split()),
-    *(f"core/{name}.py" for name in "run_facts scan_changes verdict".split()),
-    *(f"grader/{name}.py" for name in "__init__ __main__ batch cli config course_cases submissions suite".split()),
+    *(f"core/{name}.py" for name in "json_fields run_facts scan_changes verdict".split()),
+    *(
+        f"grader/{name}.py"
+        for name in "__init__ __main__ batch cli config course_cases staff submissions suite".split()
+    ),
     *(
         f"grader/sandbox/{name}.py"
         for name in (
@@ -106,8 +109,7 @@ KIT_LIBRARY = [
             "table",
         )
     ),
-    # The audit's command comes along with the grader's; without mapkit/reference/ it says the audit is the staff's.
-    *(f"grader/audit/{name}.py" for name in "__init__ catalogue command errors findings matrix report".split()),
+    # No audit: it needs the reference's catalogue, and the kit's grader says it is the staff's (mapkit.grader.staff).
 ]
 CASE_FILES = ["case.txt", "case.json", "description.txt", *(f"expected/{name}" for name in ("e_map.png", "c_map.png"))]
 CASE_FILES += ["expected/c_inflated_map.png", "expected/touched_bounds.json", "expected/scan_changes.json"]

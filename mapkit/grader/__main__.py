@@ -3,5 +3,6 @@
 import sys
 
 from mapkit.grader.cli import main
+from mapkit.grader.staff import staff_tools
 
-sys.exit(main())
+sys.exit(main(staff=staff_tools()))

@@ -21,7 +21,6 @@ from pathlib import Path
 
 from mapkit.core.atomic_write import write_text_atomically
 from mapkit.grader import config
-from mapkit.grader.audit.command import add_audit_arguments, run_audit_command
 from mapkit.grader.batch import grade_class, secret_paths_for
 from mapkit.grader.course_cases import CourseCasesError, hidden_case_count
 from mapkit.grader.judge.grading import GradeSettings
@@ -36,6 +35,7 @@ from mapkit.grader.sandbox.cgroup import available_cores
 from mapkit.grader.sandbox.check import run_sandbox_check
 from mapkit.grader.sandbox.jail import MODE_NAMES, MODE_VARIABLE, ModeChoice, SandboxMode, choose_mode, requested_mode
 from mapkit.grader.sandbox.run import PACKAGE_ROOT, Limits, SandboxError, refuse_readable_secrets
+from mapkit.grader.staff import StaffTools
 from mapkit.grader.submissions import SubmissionsError, find_submissions
 from mapkit.grader.suite import (
     SUITES,
@@ -43,7 +43,6 @@ from mapkit.grader.suite import (
     SuiteError,
     count_cases,
     find_case_paths,
-    find_reference_outputs,
     load_cases,
 )
 
@@ -72,7 +71,7 @@ def _seconds_or_off(text: str) -> float:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m grader", description="Grade mapping.py submissions.")
+    parser = argparse.ArgumentParser(prog="python -m mapkit.grader", description="Grade mapping.py submissions.")
     commands = parser.add_subparsers(dest="command", required=True)
     grade = commands.add_parser(
         "grade",
@@ -145,7 +144,15 @@ def build_parser() -> argparse.ArgumentParser:
         description="Grade every mistake of the catalogue on every case, as grading does, and write audit.md and "
         "audit.json; exit 1 when a mistake gets through or the public cases catch too little of the catalogue.",
     )
-    add_audit_arguments(audit)
+    audit.add_argument(
+        "--cases",
+        nargs="+",
+        type=Path,
+        metavar="DIR",
+        help="case directories, folders of them, or a testcases/ folder (default: ./testcases)",
+    )
+    audit.add_argument("--out", type=Path, default=Path("audit"), help="where audit.md and audit.json go")
+    audit.add_argument("--mistakes", nargs="+", metavar="NAME", help="only these mistakes of the catalogue")
     audit.add_argument("--testcases", type=Path, help="the testcases/ directory (default: ./testcases)")
     audit.add_argument(
         "--jobs", type=_jobs, default=available_cores(), help="parallel runs (default: the cores this process may use)"
@@ -260,14 +267,13 @@ def choose_sandbox(requested: str | None) -> ModeChoice:
     return choice
 
 
-def _grade(args: argparse.Namespace) -> int:
+def _grade(args: argparse.Namespace, staff: StaffTools | None) -> int:
     try:
         submissions = find_submissions(args.submissions)
         if args.gradescope is not None and len(submissions) != 1:
             raise SubmissionsError(f"--gradescope grades one submission, {len(submissions)} were given")
-        cases = load_cases(
-            find_case_paths(args.cases, args.suite, _testcases(args.testcases)), find_reference_outputs()
-        )
+        case_paths = find_case_paths(args.cases, args.suite, _testcases(args.testcases))
+        cases = load_cases(case_paths, staff.compute_expected if staff is not None else None)
     except (SubmissionsError, SuiteError) as error:
         print(f"error: {shown(str(error))}", file=sys.stderr)  # it may name a student's path
         _write_gradescope(args.gradescope, failure_results("grader", f"The grader could not start: {error}"))
@@ -295,18 +301,33 @@ def _grade(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Run the grader's command line; returns the exit code."""
+def _audit(args: argparse.Namespace, staff: StaffTools | None) -> int:
+    if staff is None:
+        print(
+            "error: the audit needs the catalogue of mistakes (mapkit/reference/catalogue.py), which only the "
+            "staff's checkout of the kit holds; run it there",
+            file=sys.stderr,
+        )
+        return 2
+    return staff.run_audit(args, _testcases(args.testcases), args.sandbox, staff.compute_expected)
+
+
+def main(argv: list[str] | None = None, staff: StaffTools | None = None) -> int:
+    """Run the grader's command line; returns the exit code.
+
+    ``staff`` holds what only the staff's checkout has (``mapkit.grader.staff``): without it the
+    grader grades case directories only and refuses the audit.
+    """
     try:
         args = build_parser().parse_args(argv)
     except SystemExit as stop:
         return int(stop.code or 0) if not isinstance(stop.code, str) else 2
     try:
         if args.command == "audit":
-            return run_audit_command(args, _testcases(args.testcases), args.sandbox)
+            return _audit(args, staff)
         if args.command == "sandbox-check":
             return run_sandbox_check(choose_sandbox(args.sandbox).mode)
-        return _grade(args)
+        return _grade(args, staff)
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

@@ -3,10 +3,9 @@
 A case is a directory of ``testcases/`` (``case.txt``, ``case.json``,
 ``description.txt``, ``expected/``), a directory of such directories
 (``testcases/public``), or a raw course log (``.txt``), whose expected
-outputs are computed with the reference (``mapkit.reference.outputs``) where this
-copy of the kit has it: ``find_reference_outputs`` looks it up by name, so
-no shipped file imports it, and the student kit, which lacks it, grades
-case directories only. Cases in a directory named in
+outputs are computed by the ``compute`` the caller gives: the reference's,
+which only the staff's checkout has (``mapkit.grader.staff``); without it,
+as in the student kit, only case directories are graded. Cases in a directory named in
 ``config.HIDDEN_SUITES`` are hidden.
 
 A case whose ``expected/`` also holds the truth of a noisy run
@@ -26,7 +25,6 @@ a grader without the reference) is still found by ``load_cases``.
 from __future__ import annotations
 
 import hashlib
-import importlib
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
@@ -46,14 +44,12 @@ __all__ = [
     "SuiteError",
     "count_cases",
     "find_case_paths",
-    "find_reference_outputs",
     "load_cases",
     "outputs_ready",
     "suite_folders",
 ]
 
 SUITES = ("public", "hidden", "all", "noise")
-REFERENCE_OUTPUTS = "mapkit.reference.outputs"  # by name: the kits the builders select never hold it
 
 ComputeExpected = Callable[[Case], Expected]
 
@@ -135,18 +131,6 @@ def find_case_paths(paths: Sequence[Path] | None, suite: str, testcases: Path, n
     return found
 
 
-def find_reference_outputs() -> ComputeExpected | None:
-    """The reference's ``compute_expected`` when this copy of the kit has it (the staff's), else None."""
-    try:
-        module = importlib.import_module(REFERENCE_OUTPUTS)
-    except ModuleNotFoundError as error:
-        if error.name is None or not REFERENCE_OUTPUTS.startswith(error.name):
-            raise  # the reference is there but something it imports is not
-        return None
-    compute: ComputeExpected = module.compute_expected
-    return compute
-
-
 def _digest(path: Path) -> str:
     hasher = hashlib.sha256()
     files = [path] if path.is_file() else sorted(p for p in path.rglob("*") if p.is_file())
@@ -211,7 +195,7 @@ def load_cases(paths: Sequence[Path], compute: ComputeExpected | None = None) ->
     """Load every case; raises ``SuiteError`` naming the first that cannot be read.
 
     A case without ``expected/`` (a raw log) gets its outputs from ``compute``
-    (``find_reference_outputs()``), on a background thread.
+    (the reference's, from ``mapkit.grader.staff``), on a background thread.
     """
     cases = []
     background = ThreadPoolExecutor(max_workers=1, thread_name_prefix="expected-outputs")

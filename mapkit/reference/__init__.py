@@ -11,9 +11,9 @@ student kit, the Gradescope autograder and the Kattis judge are selected by
 ``mapkit.shipping.closure``, which refuses any file of this package unless a build
 asks for it by name for the judges' own submissions.
 
-The grader uses ``mapkit.reference.outputs`` when it is there (``mapkit.grader.suite``'s
-``find_reference_outputs``), to grade a raw log that has no ``expected/``; a
-copy of the grader without this package grades case directories only.
+The grader's command line gets ``mapkit.reference.outputs`` (to grade a raw
+log that has no ``expected/``) and the audit through ``mapkit.grader.staff``;
+a copy of the grader without this package grades case directories only.
 """
 
 __all__: list[str] = []

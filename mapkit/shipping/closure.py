@@ -68,8 +68,19 @@ def _is_type_checking(test: ast.expr) -> bool:
     )
 
 
+def _catches_a_missing_module(handler: ast.ExceptHandler) -> bool:
+    caught = handler.type.elts if isinstance(handler.type, ast.Tuple) else [handler.type]
+    return any(isinstance(name, ast.Name) and name.id in ("ImportError", "ModuleNotFoundError") for name in caught)
+
+
 def _imports(tree: ast.AST) -> Iterable[ast.Import | ast.ImportFrom]:
-    """Every import statement, except those only a type checker runs."""
+    """Every import statement, except those only a type checker runs and those a build may lack.
+
+    An import in the body of a ``try`` that catches ``ModuleNotFoundError``
+    (or ``ImportError``) is optional: the module runs without it, so a build
+    neither follows it nor refuses it (the staff's reference, absent from
+    every build, is found that way).
+    """
     stack = [tree]
     while stack:
         node = stack.pop()
@@ -78,6 +89,9 @@ def _imports(tree: ast.AST) -> Iterable[ast.Import | ast.ImportFrom]:
             continue
         if isinstance(node, ast.If) and _is_type_checking(node.test):
             stack.extend(node.orelse)
+            continue
+        if isinstance(node, ast.Try) and any(_catches_a_missing_module(handler) for handler in node.handlers):
+            stack.extend([*node.handlers, *node.orelse, *node.finalbody])
             continue
         stack.extend(ast.iter_child_nodes(node))
 

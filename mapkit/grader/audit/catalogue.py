@@ -1,22 +1,20 @@
-"""The mistakes to audit, as submission texts: the staff's catalogue, loaded by name.
+"""The mistakes to audit, as submission texts: the staff's catalogue (``mapkit.reference.catalogue``).
 
-The catalogue (``mapkit.reference.catalogue``) is the solution with one line
-changed per entry, so it lives with the solutions, which no build ships:
-it is looked up by name here, and a copy of the grader without it (the
-student kit) says the audit is the staff's.
+The catalogue is the solution with one line changed per entry, so it lives
+with the solutions, which no build ships; nor does the audit, which the
+grader's command line reaches only through ``mapkit.grader.staff``.
 """
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Sequence
 from typing import Literal, NamedTuple
 
 from mapkit.grader.audit.errors import AuditError
+from mapkit.reference import catalogue
 
-__all__ = ["CATALOGUE_MODULE", "CONTROL", "Entry", "Level", "load_entries"]
+__all__ = ["CONTROL", "Entry", "Level", "load_entries"]
 
-CATALOGUE_MODULE = "mapkit.reference.catalogue"  # by name: the kits the builders select never hold it
 CONTROL = "no_mistake"  # the row of the base solution itself, which must score every point
 
 Level = Literal["E", "C", "both"]
@@ -34,13 +32,6 @@ class Entry(NamedTuple):
 
 def load_entries(names: Sequence[str] | None = None) -> tuple[Entry, ...]:
     """The control, then every catalogue mistake (or those in ``names``, in the catalogue's order)."""
-    try:
-        catalogue = importlib.import_module(CATALOGUE_MODULE)
-    except ModuleNotFoundError:
-        raise AuditError(
-            f"the audit needs the catalogue of mistakes ({CATALOGUE_MODULE}), which only the staff's checkout "
-            "of the kit holds; run it there"
-        ) from None
     try:
         mistakes = catalogue.select(names)
     except catalogue.CatalogueError as error:

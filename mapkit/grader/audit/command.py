@@ -18,28 +18,22 @@ from mapkit.grader.audit.errors import AuditError
 from mapkit.grader.audit.findings import find_findings
 from mapkit.grader.audit.matrix import audit_case_paths, run_matrix
 from mapkit.grader.audit.report import audit_markdown, write_audit
+from mapkit.grader.suite import ComputeExpected
 
-__all__ = ["add_audit_arguments", "run_audit_command"]
-
-
-def add_audit_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--cases",
-        nargs="+",
-        type=Path,
-        metavar="DIR",
-        help="case directories, folders of them, or a testcases/ folder (default: ./testcases)",
-    )
-    parser.add_argument("--out", type=Path, default=Path("audit"), help="where audit.md and audit.json go")
-    parser.add_argument("--mistakes", nargs="+", metavar="NAME", help="only these mistakes of the catalogue")
+__all__ = ["run_audit_command"]
 
 
-def run_audit_command(args: argparse.Namespace, testcases: Path, sandbox: str | None) -> int:
-    """Run the audit the parsed ``args`` ask for; returns the exit code."""
+def run_audit_command(
+    args: argparse.Namespace, testcases: Path, sandbox: str | None, compute_expected: ComputeExpected
+) -> int:
+    """Run the audit the parsed ``args`` ask for (``--cases``, ``--out``, ``--mistakes``, ``--jobs``); its exit code.
+
+    ``compute_expected`` gives a raw log among the cases its expected outputs.
+    """
     try:
         entries = load_entries(args.mistakes)
         case_paths = audit_case_paths(args.cases or [testcases])
-        matrix = run_matrix(case_paths, entries, args.jobs, sandbox)
+        matrix = run_matrix(case_paths, entries, args.jobs, sandbox, compute_expected)
     except AuditError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2

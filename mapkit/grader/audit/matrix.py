@@ -26,7 +26,7 @@ from mapkit.grader.sandbox.jail import SandboxMode, choose_mode, requested_mode
 from mapkit.grader.sandbox.limits import Limits
 from mapkit.grader.sandbox.run import PACKAGE_ROOT, refuse_readable_secrets
 from mapkit.grader.submissions import find_submissions
-from mapkit.grader.suite import SuiteError, find_case_paths, find_reference_outputs, load_cases, suite_folders
+from mapkit.grader.suite import ComputeExpected, SuiteError, find_case_paths, load_cases, suite_folders
 
 __all__ = ["CaseColumn", "Loss", "Matrix", "Outcome", "Row", "audit_case_paths", "run_matrix"]
 
@@ -123,13 +123,17 @@ def run_matrix(
     entries: Sequence[Entry],
     jobs: int,
     sandbox: str | None = None,
+    compute_expected: ComputeExpected | None = None,
     limits: Limits | None = None,
 ) -> Matrix:
-    """Grade ``entries`` (the control first) on the cases at ``case_paths``; ``AuditError`` when it cannot."""
+    """Grade ``entries`` (the control first) on the cases at ``case_paths``; ``AuditError`` when it cannot.
+
+    ``compute_expected`` (the reference's) gives a raw log its expected outputs; without it only case folders load.
+    """
     if not entries or entries[0].name != CONTROL:
         raise AuditError("the audit's first entry must be the control, the base solution unchanged")
     try:
-        cases = load_cases(case_paths, find_reference_outputs())
+        cases = load_cases(case_paths, compute_expected)
     except SuiteError as error:
         raise AuditError(str(error)) from None
     noisy = [case.name for case in cases if case.noise is not None]
