@@ -22,7 +22,8 @@ from mapkit.grader.outputs import gradescope_results
 from mapkit.grader.sandbox.probes import LEAK_PROBE, PROBE_STUB
 from mapkit.gradescope import autograde, build, deadline
 from mapkit.gradescope.autograde import SubmissionProblem, find_mapping_file
-from mapkit.gradescope.build import BuildError, build_autograder
+from mapkit.gradescope.build import build_autograder
+from mapkit.shipping.build_command import BuildError
 
 RUN_TIMEOUT_S = 300  # a hung autograder fails the test instead of hanging CI
 TEST_KEYS = {"name", "score", "max_score", "visibility", "output"}

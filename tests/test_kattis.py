@@ -21,7 +21,8 @@ from mapkit.core.course_log import write_log
 from mapkit.core.run_facts import encode_phase
 from mapkit.grader import config
 from mapkit.grader.suite import load_cases
-from mapkit.kattis.build import BuildError, build_package, grade_rules_text, main
+from mapkit.kattis.build import build_package, grade_rules_text, main
+from mapkit.shipping.build_command import BuildError
 from mapkit.kattis.case_files import FAST_SOLUTION
 from mapkit.kattis.case_input import CaseInputError, format_case_input, params_line, parse_case_input
 from mapkit.kattis.judging import expected_from_answer

@@ -36,6 +36,7 @@ from mapkit.core.case import EXPECTED_DIR, LOG_NAME, is_case_folder
 from mapkit.core.expected import BOUNDS_NAME, C_MAP_NAME, E_MAP_NAME, INFLATED_NAME
 from mapkit.grader import config
 from mapkit.grader.levels.noise_truth import DYNAMIC_NAME, SCORES_NAME, TRUTH_NAME
+from mapkit.shipping.build_command import BuildError, run_build
 from mapkit.shipping.closure import ClosureError, module_closure
 from mapkit.shipping.zip_file import deterministic_zip
 
@@ -46,7 +47,6 @@ __all__ = [
     "REPO_ROOT",
     "REQUIREMENTS",
     "SUITES",
-    "BuildError",
     "BuildSummary",
     "ZipEntry",
     "autograder_entries",
@@ -65,10 +65,6 @@ SUITES = ("public", "hidden")
 REQUIREMENTS = ("numpy>=1.24", "Pillow>=10")
 _EXPECTED_FILES = (E_MAP_NAME, C_MAP_NAME, INFLATED_NAME, BOUNDS_NAME)
 _NOISE_FILES = (TRUTH_NAME, DYNAMIC_NAME, SCORES_NAME)
-
-
-class BuildError(Exception):
-    """The autograder cannot be built from this tree; the message names the path and what to do."""
 
 
 class ZipEntry(NamedTuple):
@@ -156,27 +152,22 @@ def build_autograder(out: Path = DEFAULT_OUT, repo: Path = REPO_ROOT, noise: boo
     return BuildSummary(out, len(entries), len(data), counts["public"], counts["hidden"], noisy)
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Build the zip; returns the exit code (0, 1 when the tree cannot be built, 2 for bad arguments)."""
-    parser = argparse.ArgumentParser(
-        prog="python -m mapkit.gradescope.build", description="Build the Gradescope autograder."
-    )
-    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="the zip to write (default: %(default)s)")
-    try:
-        args = parser.parse_args(argv)
-    except SystemExit as stop:
-        return int(stop.code or 0) if not isinstance(stop.code, str) else 2
-    try:
-        summary = build_autograder(args.out)
-    except BuildError as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 1
-    print(
+def _build(args: argparse.Namespace) -> str:
+    summary = build_autograder(args.out)
+    return (
         f"wrote {summary.path}: {summary.entries} files, {summary.size / 2**20:.1f} MiB; "
         f"{summary.public_cases} public and {summary.hidden_cases} hidden cases"
         + (f", {summary.noise_cases} of the noise level" if summary.noise_cases else "")
     )
-    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Build the zip; the exit code of ``mapkit.shipping.build_command.run_build``."""
+    parser = argparse.ArgumentParser(
+        prog="python -m mapkit.gradescope.build", description="Build the Gradescope autograder."
+    )
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="the zip to write (default: %(default)s)")
+    return run_build(parser, _build, argv)
 
 
 if __name__ == "__main__":

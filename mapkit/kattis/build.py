@@ -53,6 +53,7 @@ from mapkit.core.atomic_write import write_text_atomically
 from mapkit.grader import config
 from mapkit.grader.suite import SuiteError, find_case_paths, load_cases
 from mapkit.kattis.case_files import FAST_SOLUTION, CaseFiles, CaseFilesError, case_files
+from mapkit.shipping.build_command import BuildError, run_build
 from mapkit.shipping.closure import ClosureError, module_closure
 from mapkit.shipping.never_shipped import SOLUTIONS
 
@@ -60,7 +61,6 @@ __all__ = [
     "DEFAULT_OUT",
     "LANGUAGE",
     "REPO",
-    "BuildError",
     "PackageSummary",
     "build_package",
     "grade_rules_text",
@@ -90,10 +90,6 @@ _VARIANTS = {  # submission folder: {line of fast_solution.py: its replacement}
     },
 }
 JUDGE_THIRD_PARTY = ("numpy",)  # the judge's Python: the standard library and numpy
-
-
-class BuildError(ValueError):
-    """The package cannot be built; the message says what is wrong and what to do."""
 
 
 class PackageSummary(NamedTuple):
@@ -334,8 +330,17 @@ def build_package(
     )
 
 
+def _build(args: argparse.Namespace) -> str:
+    summary = build_package(args.out, args.testcases, args.python)
+    return (
+        f"{summary.path}: {len(summary.samples)} sample and {len(summary.secret)} secret cases "
+        f"(max {summary.max_score} points), submissions {', '.join(summary.submissions)}; "
+        f"check it with: verifyproblem -j 2 {summary.path} -p config data validators graders submissions"
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Exit code 0 when the package was built, 2 when the cases or the code do not fit (the reason on stderr)."""
+    """Build the package; the exit code of ``mapkit.shipping.build_command.run_build``."""
     parser = argparse.ArgumentParser(
         prog="python -m mapkit.kattis.build", description="Build the Kattis problem package."
     )
@@ -346,18 +351,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--python", default=sys.executable, help="the Python 3 with numpy that languages.yaml gives verifyproblem"
     )
-    args = parser.parse_args(argv)
-    try:
-        summary = build_package(args.out, args.testcases, args.python)
-    except BuildError as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 2
-    print(
-        f"{summary.path}: {len(summary.samples)} sample and {len(summary.secret)} secret cases "
-        f"(max {summary.max_score} points), submissions {', '.join(summary.submissions)}; "
-        f"check it with: verifyproblem -j 2 {summary.path} -p config data validators graders submissions"
-    )
-    return 0
+    return run_build(parser, _build, argv)
 
 
 if __name__ == "__main__":

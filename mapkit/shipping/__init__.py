@@ -1,10 +1,13 @@
-"""What leaves the repository: one file selector for every build, one list of what never ships.
+"""What leaves the repository, the same way for every build: the file selector, the zip, the command line.
 
-``mapkit.shipping.closure`` picks a build's Python files by following the imports
-of the programs it runs; ``mapkit.shipping.never_shipped`` names the paths no build
-may hold. The student kit (``student_kit``), the Gradescope autograder
-(``mapkit.gradescope.build``) and the Kattis package (``mapkit.kattis.build``) all choose
-their code this way.
+``mapkit.shipping.closure`` picks a build's Python files by following the
+imports of the programs it runs; ``mapkit.shipping.never_shipped`` names the
+paths no build may hold; ``mapkit.shipping.zip_file`` writes the same bytes
+for the same files; ``mapkit.shipping.build_command`` gives every builder its
+one error type (``BuildError``) and its exit codes. The student kit
+(``mapkit.student_kit.build``), the Gradescope autograder
+(``mapkit.gradescope.build``) and the Kattis package (``mapkit.kattis.build``)
+are built this way.
 """
 
-__all__ = ["closure", "never_shipped"]
+__all__ = ["build_command", "closure", "never_shipped", "zip_file"]

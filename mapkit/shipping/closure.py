@@ -32,6 +32,7 @@ import sys
 from collections.abc import Iterable, Mapping
 from pathlib import Path, PurePosixPath
 
+from mapkit.shipping.build_command import BuildError
 from mapkit.shipping.never_shipped import NEVER_SHIPPED
 
 __all__ = ["COURSE_NAMES", "ClosureError", "module_closure", "module_name", "repository_packages"]
@@ -39,7 +40,7 @@ __all__ = ["COURSE_NAMES", "ClosureError", "module_closure", "module_name", "rep
 COURSE_NAMES = {"grid_map": "mapping_assignment.grid_map", "local": "mapping_assignment.local"}
 
 
-class ClosureError(ValueError):
+class ClosureError(BuildError):
     """A module cannot go into a build; the message names the file, the line and the import."""
 
 

@@ -44,6 +44,7 @@ from mapkit.core.cells import DIFFERENCE_KINDS, UNUSUAL_DIFFERENCE
 from mapkit.grader import config
 from mapkit.grader.course_cases import COURSE_CASES_NAME, course_cases_text
 from mapkit.grader.outputs.difference_pictures import ZOOM_CELLS
+from mapkit.shipping.build_command import BuildError, run_build
 from mapkit.shipping.never_shipped import never_shipped
 from mapkit.shipping.zip_file import deterministic_zip
 from mapkit.student_kit.contents import (
@@ -76,7 +77,6 @@ __all__ = [
     "DEFAULT_OUTPUTS",
     "PROBE_SEGMENTS",
     "REPO_ROOT",
-    "KitBuildError",
     "KitReport",
     "build_kit",
     "check_kit",
@@ -100,10 +100,6 @@ _REFERENCE = "mapkit/reference/mapping.py"  # the course's raytrace, which the c
 # check, every offset up to 3 cells (all octants, the ties of the diagonals, zero length), then some longer.
 PROBE_SEGMENTS = 49
 _PROBE_LONGER = range(49, DEFAULT_SEGMENTS, 250)
-
-
-class KitBuildError(ValueError):
-    """The repository cannot make a sound kit; the message names each file (and line) at fault."""
 
 
 class KitReport(NamedTuple):
@@ -207,7 +203,7 @@ def kit_files(raytrace: Raytrace, repo: Path = REPO_ROOT, hints: Hints = "course
         files: dict[str, bytes] = {}
         for entry in entries:
             if _never_shipped(entry.source) or _never_shipped(entry.kit_path):
-                raise KitBuildError(f"{entry.source}: listed for the kit as {entry.kit_path}, but it is never shipped")
+                raise BuildError(f"{entry.source}: listed for the kit as {entry.kit_path}, but it is never shipped")
             content = (repo / entry.source).read_bytes()
             if entry.transform is Transform.STUDENT:
                 content = _student_file(content.decode("utf-8"), entry.source, variant).encode("utf-8")
@@ -218,9 +214,9 @@ def kit_files(raytrace: Raytrace, repo: Path = REPO_ROOT, hints: Hints = "course
             files[DATA_FILE] = traversal_data(repo / _REFERENCE)
         files[COURSE_CASES_FILE] = course_cases_text(hidden_case_counts(repo)).encode("utf-8")
     except (ContentsError, TemplateError, RaytraceStubError, HintsError, OSError, UnicodeDecodeError) as error:
-        raise KitBuildError(str(error)) from None
+        raise BuildError(str(error)) from None
     except ValueError as error:  # the reference's raytrace gave cells that are no traversal
-        raise KitBuildError(str(error)) from None
+        raise BuildError(str(error)) from None
     return dict(sorted(files.items()))
 
 
@@ -228,24 +224,24 @@ def _probe_traversals(files: dict[str, bytes]) -> list[Traversal]:
     try:
         every = parse_segments(files[DATA_FILE].decode("utf-8"), Path(DATA_FILE))
     except (KeyError, SegmentDataError) as error:
-        raise KitBuildError(f"{DATA_FILE}: the raytrace check's segments cannot be read: {error}") from None
+        raise BuildError(f"{DATA_FILE}: the raytrace check's segments cannot be read: {error}") from None
     return [*every[:PROBE_SEGMENTS], *(every[index] for index in _PROBE_LONGER if index < len(every))]
 
 
 def check_kit(files: dict[str, bytes], raytrace: Raytrace, repo: Path = REPO_ROOT) -> None:
-    """Raise ``KitBuildError`` listing every leak: a line of a solution, a hidden case, a solved student file."""
+    """Raise ``BuildError`` listing every leak: a line of a solution, a hidden case, a solved student file."""
     try:
         student = files[STUDENT_FILE].decode("utf-8")
         methods = ("update_map", "inflate_map", *(("raytrace",) if raytrace == "stub" else ()))
         leaks = unsolved_problems(student, STUDENT_FILE, methods)
     except SyntaxError as error:
-        raise KitBuildError(f"{error.filename}:{error.lineno}: does not parse: {error.msg}") from None
+        raise BuildError(f"{error.filename}:{error.lineno}: does not parse: {error.msg}") from None
     hidden_names = [name for suite in HIDDEN_SUITES for name in _case_names(repo / suite)]
     leaks += find_leaks(files, secret_lines(repo), hidden_names, hidden_case_files(repo))
     if raytrace == "stub":
         leaks += working_raytraces(files, _probe_traversals(files))
     if leaks:
-        raise KitBuildError("the kit would leak secrets:\n  " + "\n  ".join(leaks))
+        raise BuildError("the kit would leak secrets:\n  " + "\n  ".join(leaks))
 
 
 def build_kit(
@@ -291,22 +287,17 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Build the kit; 0 when written, 1 when the repository fails a check, 2 for bad arguments."""
-    try:
-        args = build_parser().parse_args(argv)
-    except SystemExit as stop:
-        return 2 if stop.code else 0
-    try:
-        report = build_kit(args.raytrace, args.out, args.repo.resolve(), args.hints)
-    except KitBuildError as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 1
-    print(
+def _build(args: argparse.Namespace) -> str:
+    report = build_kit(args.raytrace, args.out, args.repo.resolve(), args.hints)
+    return (
         f"wrote {_shown(report.path)}: {KIT_FOLDER}/ with {len(report.files)} files, {report.size / 1e6:.1f} MB, "
         f"raytrace {report.raytrace}, hints {report.hints}; sha256 {report.sha256}"
     )
-    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Build the kit; the exit code of ``mapkit.shipping.build_command.run_build``."""
+    return run_build(build_parser(), _build, argv)
 
 
 if __name__ == "__main__":
