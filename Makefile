@@ -92,7 +92,7 @@ gradescope: $(INSTALLED)
 
 # The Kattis problem package dist/kattis/mapping/ (and dist/kattis/languages.yaml, to check it here).
 kattis: $(INSTALLED)
-	$(PY) -m mapkit.kattis.build --out dist/kattis/mapping
+	$(PY) -m mapkit.shipping.kattis_build --out dist/kattis/mapping
 
 # Check it with problemtools' verifyproblem, every submission (a few minutes); add "statement" where LaTeX is installed.
 kattis-check: kattis

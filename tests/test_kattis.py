@@ -21,14 +21,14 @@ from mapkit.core.course_log import write_log
 from mapkit.core.run_facts import encode_phase
 from mapkit.grader import config
 from mapkit.grader.suite import load_cases
-from mapkit.kattis.build import build_package, grade_rules_text, main
-from mapkit.shipping.build_command import BuildError
-from mapkit.kattis.case_files import FAST_SOLUTION
 from mapkit.kattis.case_input import CaseInputError, format_case_input, params_line, parse_case_input
 from mapkit.kattis.judging import expected_from_answer
 from mapkit.kattis.main import report_run
 from mapkit.kattis.output_validator import REPORT_START, validate
 from mapkit.kattis.report_text import MAGIC, ReportError, report_frames, report_text
+from mapkit.shipping.build_command import BuildError
+from mapkit.shipping.kattis_build import build_package, grade_rules_text, main
+from mapkit.shipping.kattis_cases import ACCEPTED_SOLUTION
 
 # Every submission but the readable model answer, which alone would take over a minute of CPU
 # on the course's cases; test_fast_and_readable_references_write_the_same_report covers it.
@@ -86,7 +86,7 @@ def test_case_input_refuses_anything_but_the_canonical_spelling(small_case: Path
 def test_fast_and_readable_references_write_the_same_report(small_case: Path, tmp_path: Path) -> None:
     wide = write_case(tmp_path / "leaving", small_records(5, shift=1.2))  # beams and the robot leave the map
     for case_dir in (small_case, wide):
-        assert report_of(case_dir, FAST_SOLUTION) == report_of(case_dir, REFERENCE)
+        assert report_of(case_dir, ACCEPTED_SOLUTION) == report_of(case_dir, REFERENCE)
 
 
 def test_answer_holds_the_cases_expected_outputs(small_case: Path) -> None:
@@ -246,9 +246,8 @@ def run_packaged_main(package: Path, folder: Path, files: dict[str, str]) -> tup
 
 
 def test_packaged_main_keeps_the_students_prints_off_the_report(package: Path, tmp_path: Path) -> None:
-    text = FAST_SOLUTION.read_text().replace(
-        "        return grid_map, update", "        print('hi')\n        return grid_map, update"
-    )
+    start = "    def update_map(self, grid_map, pose, scan):\n"
+    text = ACCEPTED_SOLUTION.read_text().replace(start, start + "        print('hi')\n")
     # Named student.py, not mapping.py: main.py takes the one .py file that defines class Mapping.
     done, case = run_packaged_main(package, tmp_path / "run", {"student.py": text})
     assert done.returncode == 0 and done.stdout == case.with_suffix(".ans").read_bytes()

@@ -38,7 +38,11 @@ COVERED_ELSEWHERE = {
         "from mapkit.gradescope.build import",
         "-m mapkit.gradescope.build",
     ),
-    "make kattis": ("tests/test_kattis.py", "from mapkit.kattis.build import", "-m mapkit.kattis.build"),
+    "make kattis": (
+        "tests/test_kattis.py",
+        "from mapkit.shipping.kattis_build import",
+        "-m mapkit.shipping.kattis_build",
+    ),
     "make kattis-check": ("tests/test_kattis.py", '"problemtools.verifyproblem"', "-m problemtools.verifyproblem"),
     "make bench": ("tests/test_bench.py", "from bench.run import main", "-m bench.run"),
     "make audit": ("tests/test_audit.py", 'main(["audit"', "-m mapkit.grader audit"),

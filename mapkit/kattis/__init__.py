@@ -1,20 +1,18 @@
-"""The Kattis problem package of the mapping assignment, and the programs it holds.
+"""What the Kattis problem package of the mapping assignment holds: the judge's programs.
 
-``python -m mapkit.kattis.build`` assembles ``dist/kattis/mapping/`` from the graded
-cases of ``testcases/``, the kit's runner and the grader's scoring rules (see
-``mapkit.kattis.build`` and ``mapkit/kattis/README.md``). The other modules are what runs on
-the judge: ``main`` (the entry point a student's ``mapping.py`` runs under),
-``input_validator``, ``output_validator``, and what they share: the test
-case input (``case_input``), the text the report ``main`` writes travels as
-(``report_text``; the report itself is ``mapkit.core.run_facts``'s
-frames) and how a report is scored (``judging``).
+The builder, ``python -m mapkit.shipping.kattis_build``, assembles
+``dist/kattis/mapping/`` from the graded cases of ``testcases/``, the kit's
+runner and the grader's scoring rules (see ``mapkit/kattis/README.md``).
+These modules are what runs on the judge: ``main`` (the entry point a
+student's ``mapping.py`` runs under), ``input_validator``,
+``output_validator``, and what they share: the test case input
+(``case_input``), the text the report ``main`` writes travels as
+(``report_text``; the report itself is ``mapkit.core.run_facts``'s frames)
+and how a report is scored (``judging``).
 """
 
 __all__ = [
-    "build",
-    "case_files",
     "case_input",
-    "fast_solution",
     "input_validator",
     "judging",
     "main",

@@ -6,7 +6,7 @@ paths no build may hold; ``mapkit.shipping.zip_file`` writes the same bytes
 for the same files; ``mapkit.shipping.build_command`` gives every builder its
 one error type (``BuildError``) and its exit codes. The student kit
 (``mapkit.student_kit.build``), the Gradescope autograder
-(``mapkit.gradescope.build``) and the Kattis package (``mapkit.kattis.build``)
+(``mapkit.gradescope.build``) and the Kattis package (``mapkit.shipping.kattis_build``)
 are built this way.
 """
 

@@ -1,7 +1,7 @@
 """What every builder shares: its one error type and its command line's exit codes.
 
 The student kit (``mapkit.student_kit.build``), the Gradescope autograder
-(``mapkit.gradescope.build``) and the Kattis package (``mapkit.kattis.build``)
+(``mapkit.gradescope.build``) and the Kattis package (``mapkit.shipping.kattis_build``)
 each parse their options, build, and print one line saying what they wrote.
 ``run_build`` does the rest the same way for all three: exit code 0 when the
 build was written, 1 when the repository fails one of the build's checks

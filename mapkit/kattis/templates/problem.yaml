@@ -1,5 +1,5 @@
 # The occupancy-grid mapping assignment as a Kattis problem (legacy problem format).
-# Built by `python -m mapkit.kattis.build` from mapkit/kattis/templates/problem.yaml: edit that, not this copy.
+# Built by `python -m mapkit.shipping.kattis_build` from mapkit/kattis/templates/problem.yaml: edit that, not this copy.
 type: scoring
 author: Course staff
 source: Occupancy-grid mapping assignment kit

@@ -1,6 +1,6 @@
 """Build the Kattis problem package of the mapping assignment.
 
-    python -m mapkit.kattis.build [--out dist/kattis/mapping] [--testcases testcases] [--python PATH]
+    python -m mapkit.shipping.kattis_build [--out dist/kattis/mapping] [--testcases testcases] [--python PATH]
 
 writes, from the graded cases and the kit's own code, a package in the
 (legacy) Kattis problem format that ``verifyproblem`` checks:
@@ -30,7 +30,7 @@ interpreter by default), which has numpy, instead of problemtools' default
 PyPy. It is not part of the package.
 
 Every case's answer is checked against its ``expected/`` files first
-(``mapkit.kattis.case_files``), and the packaged ``main.py`` and validators are run
+(``mapkit.shipping.kattis_cases``), and the packaged ``main.py`` and validators are run
 once on the smallest case from a bare copy of the package (no repository on
 the path). The package is written to a temporary folder and renamed into
 place, so a failed build leaves the old one intact.
@@ -52,10 +52,10 @@ from typing import NamedTuple
 from mapkit.core.atomic_write import write_text_atomically
 from mapkit.grader import config
 from mapkit.grader.suite import SuiteError, find_case_paths, load_cases
-from mapkit.kattis.case_files import FAST_SOLUTION, CaseFiles, CaseFilesError, case_files
+from mapkit.reference.catalogue import CatalogueError, Mistake, Step, by_name, mistake_text
 from mapkit.shipping.build_command import BuildError, run_build
 from mapkit.shipping.closure import ClosureError, module_closure
-from mapkit.shipping.never_shipped import SOLUTIONS
+from mapkit.shipping.kattis_cases import ACCEPTED_SOLUTION, CaseFiles, CaseFilesError, case_files
 
 __all__ = [
     "DEFAULT_OUT",
@@ -70,7 +70,8 @@ __all__ = [
 REPO = Path(__file__).resolve().parents[2]
 DEFAULT_OUT = Path("dist/kattis/mapping")
 LANGUAGE = "python3"  # the Kattis language the package targets: its include folder and the check's override
-TEMPLATES = Path(__file__).resolve().with_name("templates")
+KATTIS = REPO / "mapkit" / "kattis"  # the judge's code, which the package holds, and its templates
+TEMPLATES = KATTIS / "templates"
 REFERENCE = "mapkit/reference/mapping.py"  # the readable model answer
 STUB = "mapping_assignment/mapping.py"  # what students start from
 LANGUAGES_NAME = "languages.yaml"  # verifyproblem reads it from the package's parent folder
@@ -81,13 +82,19 @@ SAMPLE_SCANS = 1
 _JUDGE_SUBSTITUTES = {
     "mapkit.core.render": "no_pictures.py",
 }
-_VARIANTS = {  # submission folder: {line of fast_solution.py: its replacement}
-    "partially_accepted/e_level": {'SOLVED_LEVEL = "C"': 'SOLVED_LEVEL = "E"'},
-    "partially_accepted/whole_map_update": {
-        "min_x, max_x, min_y, max_y = int(all_x.min()), int(all_x.max()), int(all_y.min()), int(all_y.max())": (
-            "min_x, max_x, min_y, max_y = 0, width - 1, 0, height - 1"
-        )
-    },
+# The judges' partially accepted submissions: the accepted one (the reference's vectorized solution) with
+# one snippet replaced. The E level alone marks no free cell; the whole-map update is the catalogue's mistake.
+_E_LEVEL_ONLY = Mistake(
+    "e_level_only",
+    "only the end cells are marked: no free space",
+    Step.FREE,
+    "C",
+    "        cells[free_y, free_x] = self.free_space\n",
+    "",
+)
+_VARIANTS = {
+    "partially_accepted/e_level": _E_LEVEL_ONLY,
+    "partially_accepted/whole_map_update": by_name("rectangle_whole_map"),
 }
 JUDGE_THIRD_PARTY = ("numpy",)  # the judge's Python: the standard library and numpy
 
@@ -117,9 +124,7 @@ def _program(entry: str, allowed: tuple[str, ...] = ()) -> dict[PurePosixPath, s
 
     ``allowed``: the never-shipped prefixes it may hold (a judges' accepted submission is the reference).
     """
-    substitutes = {
-        name: (Path(__file__).with_name(file)).read_text(encoding="utf-8") for name, file in _JUDGE_SUBSTITUTES.items()
-    }
+    substitutes = {name: (KATTIS / file).read_text(encoding="utf-8") for name, file in _JUDGE_SUBSTITUTES.items()}
     try:
         files = module_closure([entry], REPO, JUDGE_THIRD_PARTY, substitutes, allowed)
     except ClosureError as error:
@@ -150,12 +155,11 @@ def _testdata(cases: Sequence[CaseFiles], group: str, flags: str, score_range: s
     return "\n".join(lines) + "\n"
 
 
-def _variant(text: str, replacements: dict[str, str], name: str) -> str:
-    for old, new in replacements.items():
-        if old not in text:
-            raise BuildError(f"{FAST_SOLUTION} no longer holds {old!r}, which the {name} submission changes")
-        text = text.replace(old, new)
-    return text
+def _variant(text: str, mistake: Mistake, name: str) -> str:
+    try:
+        return mistake_text(text, mistake)
+    except CatalogueError as error:
+        raise BuildError(f"the {name} submission cannot be made: {error}") from None
 
 
 def _tree(samples: Sequence[CaseFiles], secret: Sequence[CaseFiles], public: Sequence[str]) -> Tree:
@@ -209,17 +213,13 @@ def _tree(samples: Sequence[CaseFiles], secret: Sequence[CaseFiles], public: Seq
     ):
         for path, text in _program(module).items():
             tree[PurePosixPath(folder, "mapping") / path] = text
-    fast = _program("mapkit.kattis.fast_solution", allowed=(SOLUTIONS,))
-    fast_text = fast.pop(PurePosixPath("main.py"))
-    own = {path: text for path, text in fast.items() if path not in judge}
+    fast_text = ACCEPTED_SOLUTION.read_text(encoding="utf-8")
     solutions = {
         "accepted/fast_reference": fast_text,
-        **{name: _variant(fast_text, replacements, name) for name, replacements in _VARIANTS.items()},
+        **{name: _variant(fast_text, mistake, name) for name, mistake in _VARIANTS.items()},
     }
     for name, text in solutions.items():
         tree[PurePosixPath("submissions", name, "mapping.py")] = text
-        for path, module_text in own.items():
-            tree[PurePosixPath("submissions", name) / path] = module_text
     tree[PurePosixPath("submissions/accepted/model_answer/mapping.py")] = (REPO / REFERENCE).read_text(encoding="utf-8")
     tree[PurePosixPath("submissions/wrong_answer/stub/mapping.py")] = (REPO / STUB).read_text(encoding="utf-8")
     return tree
@@ -342,7 +342,7 @@ def _build(args: argparse.Namespace) -> str:
 def main(argv: list[str] | None = None) -> int:
     """Build the package; the exit code of ``mapkit.shipping.build_command.run_build``."""
     parser = argparse.ArgumentParser(
-        prog="python -m mapkit.kattis.build", description="Build the Kattis problem package."
+        prog="python -m mapkit.shipping.kattis_build", description="Build the Kattis problem package."
     )
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="the package folder (default: %(default)s)")
     parser.add_argument(

@@ -2,7 +2,7 @@
 
 The input is the case's map parameters and its course log
 (``mapkit.kattis.case_input``); the answer is the report the vectorized reference
-(``mapkit.kattis.fast_solution``) writes on it through the judge's own ``main.py``
+(``mapkit/reference/vectorized_mapping.py``) writes on it through the judge's own ``main.py``
 code. Before a case goes into a package, ``case_files`` checks that the
 answer says what the case's ``expected/`` files say (the C-level map, the
 E-level occupied cells, the inflated map and every scan's touched bounds)
@@ -28,12 +28,14 @@ from mapkit.kattis.judging import AnswerMaps, expected_from_answer
 from mapkit.kattis.main import report_run
 from mapkit.kattis.output_validator import validate
 from mapkit.kattis.report_text import ReportError
+from mapkit.reference.catalogue import BASE
 from mapkit.reference.outputs import compute_expected
 from mapping_assignment.submission import SubmissionError
 
-__all__ = ["FAST_SOLUTION", "CaseFiles", "CaseFilesError", "case_files"]
+__all__ = ["ACCEPTED_SOLUTION", "CaseFiles", "CaseFilesError", "case_files"]
 
-FAST_SOLUTION = Path(__file__).resolve().with_name("fast_solution.py")
+# The judges' accepted submission, and what writes the answers: the reference's vectorized course-API solution.
+ACCEPTED_SOLUTION = BASE
 
 
 class CaseFilesError(ValueError):
@@ -77,7 +79,7 @@ def _excerpt(case: GradingCase, scans: int) -> tuple[GradingCase, str]:
     return case._replace(name=short.name, case=short, outputs=outputs_ready(compute_expected(short))), "".join(lines)
 
 
-def case_files(case: GradingCase, scans: int | None = None, solution: Path = FAST_SOLUTION) -> CaseFiles:
+def case_files(case: GradingCase, scans: int | None = None, solution: Path = ACCEPTED_SOLUTION) -> CaseFiles:
     """The checked input and answer files of ``case``; ``CaseFilesError`` saying what disagrees.
 
     With ``scans``, of its first ``scans`` scans only (a sample short enough to
