@@ -20,7 +20,7 @@ from conftest import REPO, STUB
 from mapkit.grader import config
 from mapkit.grader.outputs import gradescope_results
 from mapkit.grader.sandbox.probes import LEAK_PROBE, PROBE_STUB
-from mapkit.gradescope import autograde, build, deadline
+from mapkit.gradescope import autograde, build
 from mapkit.gradescope.autograde import SubmissionProblem, find_mapping_file
 from mapkit.gradescope.build import build_autograder
 from mapkit.shipping.build_command import BuildError
@@ -231,7 +231,7 @@ def test_requirements_are_the_kits_runtime_dependencies() -> None:
 
 
 def test_doctests_of_the_gradescope_modules_pass() -> None:
-    for module in (autograde, build, deadline, gradescope_results):
+    for module in (autograde, build, gradescope_results):
         failed, _ = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
         assert failed == 0, module.__name__
 

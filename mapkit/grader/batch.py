@@ -29,8 +29,9 @@ from pathlib import Path
 from typing import TextIO
 
 from mapkit.core.atomic_write import write_text_atomically
+from mapkit.core.verdict import Verdict
 from mapkit.grader import config
-from mapkit.grader.judge.grading import GradeSettings, ScanProgress, grade_case, judge_error
+from mapkit.grader.judge.grading import GradeSettings, ScanProgress, grade_case, judge_error, unscored_result
 from mapkit.grader.judge.results import AnyCaseResult, SubmissionResult
 from mapkit.grader.judge.run_phases import PhasedRuns, RunTask
 from mapkit.grader.outputs.report import file_name_for, read_record, record
@@ -39,7 +40,7 @@ from mapkit.grader.sandbox.run import PACKAGE_ROOT
 from mapkit.grader.submissions import Submission
 from mapkit.grader.suite import GradingCase
 
-__all__ = ["Progress", "grade_class", "rerun_key", "secret_paths_for"]
+__all__ = ["Progress", "grade_class", "out_of_time", "rerun_key", "secret_paths_for"]
 
 
 def rerun_key(submission: Submission, cases: Sequence[GradingCase], settings: GradeSettings) -> str:
@@ -180,13 +181,17 @@ def grade_class(
     out: Path | None = None,
     progress: Progress | None = None,
     hidden_alone: bool = False,
+    budget_s: float | None = None,
 ) -> list[SubmissionResult]:
     """Grade every submission on every case; results in the order of ``submissions``.
 
     A submission's hidden runs start once its visible runs have ended; with
     ``hidden_alone`` each hidden run runs with nothing else running
-    (``mapkit.grader.judge.run_phases``).
+    (``mapkit.grader.judge.run_phases``). With ``budget_s`` (Gradescope's
+    timeout for all of it), the runs still going when it has passed are
+    stopped, and every case not finished by then is out of time.
     """
+    deadline = None if budget_s is None else time.monotonic() + budget_s
     keys = [rerun_key(submission, cases, settings) for submission in submissions]
     results: dict[int, SubmissionResult] = {}
     # A record holds the E/C cases, then the noisy ones, each in the order graded.
@@ -216,7 +221,7 @@ def grade_class(
 
         with PhasedRuns(tasks, jobs, work, hidden_alone) as phased:
             try:
-                for position, result in phased.results():
+                for position, result in phased.results(deadline):
                     index, number = tasks[position].submission, tasks[position].case
                     graded[index][number] = result
                     progress.finished(_run_name(submissions, cases, index, number))
@@ -233,4 +238,24 @@ def grade_class(
                 raise
             finally:
                 progress.clear()
+            # Every run has ended, or the budget is over: the runs still going are stopped, and none starts.
+            cancel.set()
+            phased.stop()
+    for index in todo:
+        if index not in results:  # only when the budget ran out
+            done = [
+                result if result is not None else out_of_time(cases[number], budget_s or 0.0)
+                for number, result in enumerate(graded[index])
+            ]
+            results[index] = _finish(submissions[index], keys[index], done)
+            _store(out, results[index])
     return [results[index] for index in range(len(submissions))]
+
+
+def out_of_time(case: GradingCase, budget_s: float) -> AnyCaseResult:
+    """The result of a case (at its level) that had not finished when the time budget ran out."""
+    message = (
+        f"not finished when the autograder's {budget_s:g} s for all cases ran out; "
+        "the earlier cases took too long: make update_map faster"
+    )
+    return unscored_result(case, Verdict.TLE, message)

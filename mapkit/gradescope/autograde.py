@@ -37,7 +37,7 @@ from typing import Any, NamedTuple
 
 import mapkit.grader
 from mapkit.core.atomic_write import write_text_atomically
-from mapkit.grader.batch import secret_paths_for
+from mapkit.grader.batch import grade_class, secret_paths_for
 from mapkit.grader.judge.grading import GradeSettings
 from mapkit.grader.outputs.gradescope_results import failure_results, submission_results
 from mapkit.grader.outputs.table import format_submission
@@ -46,7 +46,6 @@ from mapkit.grader.sandbox.jail import SandboxMode, choose_mode, requested_mode
 from mapkit.grader.sandbox.run import PACKAGE_ROOT, Limits, refuse_readable_secrets
 from mapkit.grader.submissions import MAIN_NAME, Submission, find_submissions
 from mapkit.grader.suite import GradingCase, find_case_paths, load_cases
-from mapkit.gradescope.deadline import grade_within
 
 __all__ = [
     "DEFAULT_ROOT",
@@ -202,7 +201,7 @@ def grade_submission(
     settings = GradeSettings(Limits(), secret_paths=secrets, sandbox=choice.mode)
     workers = min(jobs if jobs is not None else available_cores(), len(cases))
     print(f"grading {submission.path} on {len(cases)} cases, {workers} at a time, within {time_budget_s:g} s")
-    result = grade_within(submission, cases, settings, workers, time_budget_s)
+    [result] = grade_class([submission], cases, settings, workers, budget_s=time_budget_s)
     print(format_submission(result))
     _warn_about_exposure(result.sandbox, layout)
     return submission_results(result, time.monotonic() - started)
