@@ -17,6 +17,7 @@ from pathlib import Path
 
 from mapkit.core.atomic_write import write_text_atomically
 from mapkit.grader.cli import main as grader_main
+from mapkit.grader.staff import staff_tools
 
 __all__ = ["main", "usage_record"]
 
@@ -41,7 +42,7 @@ def main(argv: list[str] | None = None) -> int:
         print("usage: python -m bench.rusage_probe USAGE.json GRADER-ARGUMENTS...", file=sys.stderr)
         return 2
     target, grader_arguments = Path(arguments[0]), arguments[1:]
-    code = grader_main(grader_arguments)
+    code = grader_main(grader_arguments, staff=staff_tools())  # as python -m mapkit.grader runs in this checkout
     write_text_atomically(target, json.dumps(usage_record(code)) + "\n")
     return code
 

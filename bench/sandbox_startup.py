@@ -21,10 +21,10 @@ from typing import NamedTuple
 
 from mapkit.core.case import Case, load_case
 from mapkit.core.run_facts import ScanFrame
+from mapkit.grader.judge.submissions import find_submissions
 from mapkit.grader.sandbox.jail import SandboxMode
 from mapkit.grader.sandbox.monitor import RunStatus
 from mapkit.grader.sandbox.run import Limits, SubmissionFiles, run_in_sandbox
-from mapkit.grader.submissions import find_submissions
 
 from .sandbox_modes import BASELINE, JAIL, bubblewrap_version
 from .timing import Timing, time_alternating

@@ -52,9 +52,9 @@ from mapkit.grader.audit.errors import AuditError
 from mapkit.grader.audit.findings import Findings, find_findings
 from mapkit.grader.audit.matrix import Matrix, Outcome, Row, run_matrix
 from mapkit.grader.audit.report import matrix_lines, write_audit
+from mapkit.grader.judge.suite import count_cases
 from mapkit.grader.sandbox.cgroup import available_cores
 from mapkit.grader.sandbox.jail import MODE_NAMES
-from mapkit.grader.suite import count_cases
 from scripts.case_dirs import build_case_directory
 from scripts.make_testcases import write_candidate_case
 from scripts.procedural import Candidate, EdgeCoverage, Refusal, draw_candidate, edge_coverage

@@ -11,8 +11,8 @@ from conftest import REFERENCE, make_record
 from mapkit.core.case import MapParams, load_case
 from mapkit.core.course_log import ScanRecord, write_log
 from mapkit.core.expected import write_expected
-from mapkit.grader.sandbox.check import leftover_processes
 from mapkit.grader.sandbox.run import Limits
+from mapkit.grader.sandbox_check.check import leftover_processes
 from mapkit.reference.outputs import compute_expected
 
 GOLDEN = Path(__file__).resolve().parent / "submissions"

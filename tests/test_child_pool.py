@@ -10,12 +10,12 @@ from grader_cases import REFERENCE, TEST_LIMITS, small_records, write_case
 
 from mapkit.core.verdict import Verdict
 from mapkit.grader.judge.grading import GradeSettings, grade_case
+from mapkit.grader.judge.submissions import find_submissions
+from mapkit.grader.judge.suite import load_cases
 from mapkit.grader.sandbox import child_pool
 from mapkit.grader.sandbox.child_pool import ChildPool
 from mapkit.grader.sandbox.jail import SandboxMode
 from mapkit.grader.sandbox.run import StartedChild, discard_child, start_child
-from mapkit.grader.submissions import find_submissions
-from mapkit.grader.suite import load_cases
 
 MODE = GradeSettings().sandbox_mode()  # the mode grading uses here: the jail where bubblewrap runs
 

@@ -27,7 +27,7 @@ from mapkit.grader.course_cases import (
     hidden_case_count,
     parse_course_cases,
 )
-from mapkit.grader.suite import count_cases
+from mapkit.grader.judge.suite import count_cases
 from mapkit.student_kit.build import COURSE_CASES_FILE, build_kit
 
 TESTCASES = REPO / "testcases"

@@ -23,7 +23,7 @@ from mapkit.core.expected import (
     read_expected,
     write_expected,
 )
-from mapkit.grader.suite import load_cases
+from mapkit.grader.judge.suite import load_cases
 from mapkit.reference.fast import build_reference_maps
 from mapkit.reference.outputs import compute_expected
 

@@ -12,8 +12,8 @@ from replay_cases import FLOOR_FOR_INT, ROUND_FOR_INT, edge_records, write_publi
 from mapkit.core.verdict import Verdict
 from mapkit.grader.judge.grading import GradeSettings, grade_case
 from mapkit.grader.judge.results import CaseResult
-from mapkit.grader.submissions import find_submissions
-from mapkit.grader.suite import GradingCase, load_cases
+from mapkit.grader.judge.submissions import find_submissions
+from mapkit.grader.judge.suite import GradingCase, load_cases
 
 _END_CELLS_LAST = (
     "        for x, y in end_cells:\n"

@@ -11,8 +11,8 @@ from mapkit.core.expected import Expected
 from mapkit.core.verdict import Verdict
 from mapkit.grader import config
 from mapkit.grader.judge.results import CaseResult, CheckName, SubmissionResult
+from mapkit.grader.judge.score_texts import check_details, score_summary
 from mapkit.grader.judge.scoring import UpdateSummary, score_maps
-from mapkit.grader.outputs.feedback import check_details, score_summary
 from mapkit.grader.outputs.gradescope_results import case_tests
 from mapkit.grader.outputs.report import read_record, record, write_json
 from mapkit.grader.outputs.table import format_submission

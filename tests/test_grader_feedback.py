@@ -24,9 +24,10 @@ from mapkit.core.run_facts import FrameReader, encode_done, encode_scan
 from mapkit.core.verdict import Verdict
 from mapkit.grader import config
 from mapkit.grader.judge.results import CaseMaps, CaseResult, SubmissionResult
+from mapkit.grader.judge.score_texts import score_details
 from mapkit.grader.judge.scoring import Checks, ScanChecker, UpdateProblem, UpdateSummary, score_maps
 from mapkit.grader.outputs.difference_pictures import difference_picture, zoom_window
-from mapkit.grader.outputs.feedback import score_details, write_pictures
+from mapkit.grader.outputs.feedback import write_pictures
 
 SHAPE = (3, 4)  # height, width
 

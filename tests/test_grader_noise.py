@@ -29,13 +29,13 @@ from mapkit.grader.cli import main
 from mapkit.grader.judge.grading import GradeSettings, case_result, unscored_result
 from mapkit.grader.judge.results import NoiseCaseResult, SubmissionResult
 from mapkit.grader.judge.scoring import Checks
+from mapkit.grader.judge.submissions import find_submissions
+from mapkit.grader.judge.suite import GradingCase, count_cases, find_case_paths, load_cases
 from mapkit.grader.levels.noise_grading import NOT_TAKEN
 from mapkit.grader.levels.noise_score import noise_points
 from mapkit.grader.outputs.gradescope_results import submission_results
 from mapkit.grader.outputs.noise_feedback import NOISE_PICTURE_NAMES, noise_marks, write_noise_pictures
 from mapkit.grader.outputs.report import gradebook_text, read_record, record
-from mapkit.grader.submissions import find_submissions
-from mapkit.grader.suite import GradingCase, count_cases, find_case_paths, load_cases
 from mapkit.gradescope.build import autograder_entries
 from scripts.make_noise_testcases import NOISE_CASES, generate_noise_case
 

@@ -21,8 +21,8 @@ from mapkit.core.verdict import Verdict
 from mapkit.grader.batch import secret_paths_for
 from mapkit.grader.judge.grading import GradeSettings, grade_case
 from mapkit.grader.judge.results import CaseResult
-from mapkit.grader.submissions import find_submissions
-from mapkit.grader.suite import GradingCase, load_cases
+from mapkit.grader.judge.submissions import find_submissions
+from mapkit.grader.judge.suite import GradingCase, load_cases
 
 FOLDER_VERDICTS = {
     "accepted": Verdict.AC,

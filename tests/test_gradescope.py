@@ -19,7 +19,7 @@ import pytest
 from conftest import REPO, STUB
 from mapkit.grader import config
 from mapkit.grader.outputs import gradescope_results
-from mapkit.grader.sandbox.probes import LEAK_PROBE, PROBE_STUB
+from mapkit.grader.sandbox_check.probes import LEAK_PROBE, PROBE_STUB
 from mapkit.gradescope import autograde, build
 from mapkit.gradescope.autograde import SubmissionProblem, find_mapping_file
 from mapkit.gradescope.build import build_autograder

@@ -20,7 +20,7 @@ from mapkit.core.case import load_case
 from mapkit.core.course_log import write_log
 from mapkit.core.run_facts import encode_phase
 from mapkit.grader import config
-from mapkit.grader.suite import load_cases
+from mapkit.grader.judge.suite import load_cases
 from mapkit.kattis.case_input import CaseInputError, format_case_input, params_line, parse_case_input
 from mapkit.kattis.judging import expected_from_answer
 from mapkit.kattis.main import report_run

@@ -18,8 +18,8 @@ import pytest
 from grader_cases import write_suite
 
 from conftest import STUB
+from mapkit.core.safe_text import csv_cell, safe_file_name, shown
 from mapkit.grader.cli import main
-from mapkit.grader.outputs.safe_text import csv_cell, safe_file_name, shown
 
 ESCAPES = "evil\x1b[2J\x1b]0;owned\x07\r"
 FORMULAS = ('=HYPERLINK("http:example.com","y")', "+cmd|' -C calc'!A0", "-2+3", "@SUM(A1)")  # folder names: no /

@@ -26,9 +26,9 @@ from mapkit.core.scan_changes import ChangeRecorder
 from mapkit.grader.cli import main as grader_main
 from mapkit.grader.judge.grading import GradeSettings, grade_case
 from mapkit.grader.judge.results import CheckName
-from mapkit.grader.outputs.feedback import first_difference_detail
-from mapkit.grader.submissions import find_submissions
-from mapkit.grader.suite import load_cases
+from mapkit.grader.judge.score_texts import first_difference_detail
+from mapkit.grader.judge.submissions import find_submissions
+from mapkit.grader.judge.suite import load_cases
 from mapping_assignment.replay import MAX_RECORDED_CHANGES, ReplayInput, ReplayRecorder, replay_html
 from mapping_assignment.run_command import main as run_main
 from mapping_assignment.runner import run_case

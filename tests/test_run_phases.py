@@ -22,9 +22,9 @@ from mapkit.grader import batch
 from mapkit.grader.batch import grade_class
 from mapkit.grader.judge.grading import GradeSettings
 from mapkit.grader.judge.run_phases import PhasedRuns, RunTask
+from mapkit.grader.judge.submissions import find_submissions
+from mapkit.grader.judge.suite import find_case_paths, load_cases
 from mapkit.grader.sandbox.jail import SandboxMode
-from mapkit.grader.submissions import find_submissions
-from mapkit.grader.suite import find_case_paths, load_cases
 
 
 class Interval(NamedTuple):

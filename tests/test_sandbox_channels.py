@@ -23,12 +23,12 @@ from conftest import REPO
 from mapkit.core.verdict import Verdict
 from mapkit.grader.batch import grade_class, secret_paths_for
 from mapkit.grader.judge.grading import GradeSettings
+from mapkit.grader.judge.submissions import find_submissions
+from mapkit.grader.judge.suite import GradingCase, load_cases
 from mapkit.grader.sandbox.jail import SandboxMode, choose_mode
-from mapkit.grader.sandbox.probes import LEAK_PROBE, PROBE_STUB, SPINNERS_PROBE, USERNS_PROBE
 from mapkit.grader.sandbox.run import PACKAGE_ROOT
 from mapkit.grader.sandbox.seccomp_filter import syscall_number
-from mapkit.grader.submissions import find_submissions
-from mapkit.grader.suite import GradingCase, load_cases
+from mapkit.grader.sandbox_check.probes import LEAK_PROBE, PROBE_STUB, SPINNERS_PROBE, USERNS_PROBE
 
 AS_ROOT = os.geteuid() == 0
 JAIL = choose_mode("auto", PACKAGE_ROOT).mode is SandboxMode.BUBBLEWRAP

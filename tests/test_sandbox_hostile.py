@@ -29,11 +29,14 @@ from mapkit.grader.batch import grade_class, secret_paths_for
 from mapkit.grader.cli import main
 from mapkit.grader.judge.grading import GradeSettings, grade_case
 from mapkit.grader.judge.results import CaseResult
+from mapkit.grader.judge.submissions import find_submissions
+from mapkit.grader.judge.suite import GradingCase, load_cases
 from mapkit.grader.outputs.feedback import write_pictures
-from mapkit.grader.sandbox.check import leftover_processes
 from mapkit.grader.sandbox.jail import SandboxMode, choose_mode
 from mapkit.grader.sandbox.limits import Limits
-from mapkit.grader.sandbox.probes import (
+from mapkit.grader.sandbox.run import PACKAGE_ROOT, SandboxError, refuse_readable_secrets
+from mapkit.grader.sandbox_check.check import leftover_processes
+from mapkit.grader.sandbox_check.probes import (
     DISK_PROBE,
     FILES_PROBE,
     IPC_READER,
@@ -44,9 +47,6 @@ from mapkit.grader.sandbox.probes import (
     SABOTEUR_PROBE,
     SECRET_NAMES,
 )
-from mapkit.grader.sandbox.run import PACKAGE_ROOT, SandboxError, refuse_readable_secrets
-from mapkit.grader.submissions import find_submissions
-from mapkit.grader.suite import GradingCase, load_cases
 
 AS_ROOT = os.geteuid() == 0
 JAIL = choose_mode("auto", PACKAGE_ROOT).mode is SandboxMode.BUBBLEWRAP

@@ -24,9 +24,9 @@ from grader_cases import write_suite
 from conftest import REFERENCE, REPO
 from mapkit.grader.config import POINTS_PER_CASE
 from mapkit.grader.sandbox.jail import SandboxMode, choose_mode
-from mapkit.grader.sandbox.probes import PROBE_STUB, SABOTEUR_PROBE
 from mapkit.grader.sandbox.run import PACKAGE_ROOT
 from mapkit.grader.sandbox.uid_sandbox import processes_of
+from mapkit.grader.sandbox_check.probes import PROBE_STUB, SABOTEUR_PROBE
 
 AS_ROOT = os.geteuid() == 0
 JAIL = choose_mode("auto", PACKAGE_ROOT).mode is SandboxMode.BUBBLEWRAP

@@ -79,23 +79,23 @@ MAPPING_ASSIGNMENT = [
 KIT_LIBRARY = [
     "__init__.py",
     *(f"core/{name}.py" for name in "__init__ atomic_write case cells course_log expected protocol render".split()),
-    *(f"core/{name}.py" for name in "json_fields run_facts scan_changes verdict".split()),
-    *(
-        f"grader/{name}.py"
-        for name in "__init__ __main__ batch cli config course_cases staff submissions suite".split()
-    ),
+    *(f"core/{name}.py" for name in "json_fields run_facts safe_text scan_changes verdict".split()),
+    *(f"grader/{name}.py" for name in "__init__ __main__ batch cli config course_cases staff".split()),
     *(
         f"grader/sandbox/{name}.py"
         for name in (
-            "__init__ captured_output cgroup check check_channels child child_limits child_pool jail limits monitor "
-            "probes run run_cpu scan_watch seccomp_filter uid_claims uid_sandbox"
+            "__init__ captured_output cgroup child child_limits child_pool jail limits monitor "
+            "run run_cpu scan_watch seccomp_filter uid_claims uid_sandbox"
         ).split()
     ),
     *(
         f"grader/judge/{name}.py"
-        for name in "__init__ grading results run_failure run_judging run_phases scoring".split()
+        for name in (
+            "__init__ grading results run_failure run_judging run_phases score_texts scoring submissions suite"
+        ).split()
     ),
     *(f"grader/levels/{name}.py" for name in "__init__ noise_grading noise_score noise_truth".split()),
+    *(f"grader/sandbox_check/{name}.py" for name in "__init__ channels check probes".split()),
     *(
         f"grader/outputs/{name}.py"
         for name in (
@@ -105,7 +105,6 @@ KIT_LIBRARY = [
             "gradescope_results",
             "noise_feedback",
             "report",
-            "safe_text",
             "table",
         )
     ),
@@ -419,7 +418,7 @@ def _repository_copy(tmp_path: Path) -> Path:
 )
 def test_build_refuses_a_kit_module_that_imports_the_reference(tmp_path: Path, inserted: str, line: int) -> None:
     repo = _repository_copy(tmp_path)
-    suite = repo / "mapkit" / "grader" / "suite.py"
+    suite = repo / "mapkit" / "grader" / "judge" / "suite.py"
     lines = suite.read_text(encoding="utf-8").splitlines(keepends=True)
     at = next(number for number, line in enumerate(lines) if line.startswith("from mapkit.grader import config"))
     lines.insert(at, inserted)
@@ -428,7 +427,7 @@ def test_build_refuses_a_kit_module_that_imports_the_reference(tmp_path: Path, i
     finished = build("--repo", repo, "--out", out)
     assert finished.returncode == 1
     wanted = (
-        f"mapkit/grader/suite.py:{at + line}: imports mapkit.reference.fast,"
+        f"mapkit/grader/judge/suite.py:{at + line}: imports mapkit.reference.fast,"
         " and nothing under mapkit/reference/ may ship"
     )
     assert wanted in finished.stderr, finished.stderr

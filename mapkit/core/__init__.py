@@ -10,10 +10,11 @@ __all__ = [
     "cells",
     "course_log",
     "expected",
+    "json_fields",
     "protocol",
     "render",
     "run_facts",
+    "safe_text",
     "scan_changes",
-    "scan_report",
     "verdict",
 ]

@@ -17,6 +17,6 @@ __all__ = [
     "levels",
     "outputs",
     "sandbox",
-    "submissions",
-    "suite",
+    "sandbox_check",
+    "staff",
 ]

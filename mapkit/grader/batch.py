@@ -34,11 +34,11 @@ from mapkit.grader import config
 from mapkit.grader.judge.grading import GradeSettings, ScanProgress, grade_case, judge_error, unscored_result
 from mapkit.grader.judge.results import AnyCaseResult, SubmissionResult
 from mapkit.grader.judge.run_phases import PhasedRuns, RunTask
+from mapkit.grader.judge.submissions import Submission
+from mapkit.grader.judge.suite import GradingCase
 from mapkit.grader.outputs.report import file_name_for, read_record, record
 from mapkit.grader.sandbox.child_pool import ChildPool
 from mapkit.grader.sandbox.run import PACKAGE_ROOT
-from mapkit.grader.submissions import Submission
-from mapkit.grader.suite import GradingCase
 
 __all__ = ["Progress", "grade_class", "out_of_time", "rerun_key", "secret_paths_for"]
 

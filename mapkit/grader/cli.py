@@ -20,24 +20,14 @@ import traceback
 from pathlib import Path
 
 from mapkit.core.atomic_write import write_text_atomically
+from mapkit.core.safe_text import safe_file_name, shown
 from mapkit.grader import config
 from mapkit.grader.batch import grade_class, secret_paths_for
 from mapkit.grader.course_cases import CourseCasesError, hidden_case_count
 from mapkit.grader.judge.grading import GradeSettings
 from mapkit.grader.judge.results import SubmissionResult
-from mapkit.grader.outputs.feedback import write_pictures, write_replays
-from mapkit.grader.outputs.gradescope_results import failure_results, submission_results
-from mapkit.grader.outputs.noise_feedback import noise_legend, write_noise_pictures
-from mapkit.grader.outputs.report import write_gradebook, write_json
-from mapkit.grader.outputs.safe_text import safe_file_name, shown
-from mapkit.grader.outputs.table import CaseSelection, format_submission, format_summary_line
-from mapkit.grader.sandbox.cgroup import available_cores
-from mapkit.grader.sandbox.check import run_sandbox_check
-from mapkit.grader.sandbox.jail import MODE_NAMES, MODE_VARIABLE, ModeChoice, SandboxMode, choose_mode, requested_mode
-from mapkit.grader.sandbox.run import PACKAGE_ROOT, Limits, SandboxError, refuse_readable_secrets
-from mapkit.grader.staff import StaffTools
-from mapkit.grader.submissions import SubmissionsError, find_submissions
-from mapkit.grader.suite import (
+from mapkit.grader.judge.submissions import SubmissionsError, find_submissions
+from mapkit.grader.judge.suite import (
     SUITES,
     GradingCase,
     SuiteError,
@@ -45,6 +35,16 @@ from mapkit.grader.suite import (
     find_case_paths,
     load_cases,
 )
+from mapkit.grader.outputs.feedback import write_pictures, write_replays
+from mapkit.grader.outputs.gradescope_results import failure_results, submission_results
+from mapkit.grader.outputs.noise_feedback import noise_legend, write_noise_pictures
+from mapkit.grader.outputs.report import write_gradebook, write_json
+from mapkit.grader.outputs.table import CaseSelection, format_submission, format_summary_line
+from mapkit.grader.sandbox.cgroup import available_cores
+from mapkit.grader.sandbox.jail import MODE_NAMES, MODE_VARIABLE, ModeChoice, SandboxMode, choose_mode, requested_mode
+from mapkit.grader.sandbox.run import PACKAGE_ROOT, Limits, SandboxError, refuse_readable_secrets
+from mapkit.grader.sandbox_check.check import run_sandbox_check
+from mapkit.grader.staff import StaffTools
 
 __all__ = ["build_parser", "main"]
 

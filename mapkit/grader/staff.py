@@ -16,7 +16,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import NamedTuple
 
-from mapkit.grader.suite import ComputeExpected
+from mapkit.grader.judge.suite import ComputeExpected
 
 __all__ = ["AuditCommand", "StaffTools", "staff_tools"]
 

@@ -9,4 +9,7 @@ and the graded cases with their expected outputs. The reference solutions
 stay out of the zip: the expected outputs are precomputed.
 """
 
-__all__ = ["autograde", "build"]
+__all__ = [
+    "autograde",
+    "build",
+]

@@ -39,13 +39,13 @@ import mapkit.grader
 from mapkit.core.atomic_write import write_text_atomically
 from mapkit.grader.batch import grade_class, secret_paths_for
 from mapkit.grader.judge.grading import GradeSettings
+from mapkit.grader.judge.submissions import MAIN_NAME, Submission, find_submissions
+from mapkit.grader.judge.suite import GradingCase, find_case_paths, load_cases
 from mapkit.grader.outputs.gradescope_results import failure_results, submission_results
 from mapkit.grader.outputs.table import format_submission
 from mapkit.grader.sandbox.cgroup import available_cores
 from mapkit.grader.sandbox.jail import SandboxMode, choose_mode, requested_mode
 from mapkit.grader.sandbox.run import PACKAGE_ROOT, Limits, refuse_readable_secrets
-from mapkit.grader.submissions import MAIN_NAME, Submission, find_submissions
-from mapkit.grader.suite import GradingCase, find_case_paths, load_cases
 
 __all__ = [
     "DEFAULT_ROOT",

@@ -10,4 +10,11 @@ one error type (``BuildError``) and its exit codes. The student kit
 are built this way.
 """
 
-__all__ = ["build_command", "closure", "never_shipped", "zip_file"]
+__all__ = [
+    "build_command",
+    "closure",
+    "kattis_build",
+    "kattis_cases",
+    "never_shipped",
+    "zip_file",
+]

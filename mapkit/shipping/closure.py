@@ -45,7 +45,7 @@ class ClosureError(BuildError):
 
 
 def module_name(path: str) -> str:
-    """``mapkit/grader/suite.py`` -> ``mapkit.grader.suite``; ``mapkit/grader/__init__.py`` -> ``grader``."""
+    """``mapkit/grader/cli.py`` -> ``mapkit.grader.cli``; ``mapkit/grader/__init__.py`` -> ``mapkit.grader``."""
     parts = path.removesuffix(".py").split("/")
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 

@@ -22,7 +22,7 @@ from mapkit.core.case import LOG_NAME
 from mapkit.core.cells import OCCUPIED, UNKNOWN
 from mapkit.core.expected import Expected
 from mapkit.grader import config
-from mapkit.grader.suite import GradingCase, outputs_ready
+from mapkit.grader.judge.suite import GradingCase, outputs_ready
 from mapkit.kattis.case_input import CaseInputError, format_case_input, parse_case_input
 from mapkit.kattis.judging import AnswerMaps, expected_from_answer
 from mapkit.kattis.main import report_run

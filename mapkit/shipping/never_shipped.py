@@ -6,7 +6,7 @@ are not here: the autograder and the Kattis package must carry them to
 grade, so each build says for itself whether it ships them
 (``config.HIDDEN_SUITES``); the student kit never does.
 
->>> never_shipped("mapkit/reference/fast.py"), never_shipped("mapkit/grader/suite.py")
+>>> never_shipped("mapkit/reference/fast.py"), never_shipped("mapkit/grader/judge/suite.py")
 (True, False)
 """
 

@@ -18,7 +18,7 @@ from mapkit.grader.audit.errors import AuditError
 from mapkit.grader.audit.findings import find_findings
 from mapkit.grader.audit.matrix import audit_case_paths, run_matrix
 from mapkit.grader.audit.report import audit_markdown, write_audit
-from mapkit.grader.suite import ComputeExpected
+from mapkit.grader.judge.suite import ComputeExpected
 
 __all__ = ["run_audit_command"]
 

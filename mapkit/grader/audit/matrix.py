@@ -22,11 +22,11 @@ from mapkit.grader.audit.errors import AuditError
 from mapkit.grader.batch import grade_class, secret_paths_for
 from mapkit.grader.judge.grading import GradeSettings
 from mapkit.grader.judge.results import CaseResult, SubmissionResult
+from mapkit.grader.judge.submissions import find_submissions
+from mapkit.grader.judge.suite import ComputeExpected, SuiteError, find_case_paths, load_cases, suite_folders
 from mapkit.grader.sandbox.jail import SandboxMode, choose_mode, requested_mode
 from mapkit.grader.sandbox.limits import Limits
 from mapkit.grader.sandbox.run import PACKAGE_ROOT, refuse_readable_secrets
-from mapkit.grader.submissions import find_submissions
-from mapkit.grader.suite import ComputeExpected, SuiteError, find_case_paths, load_cases, suite_folders
 
 __all__ = ["CaseColumn", "Loss", "Matrix", "Outcome", "Row", "audit_case_paths", "run_matrix"]
 

@@ -17,20 +17,26 @@ import traceback
 from collections.abc import Callable
 
 from mapkit.core.run_facts import ScanFrame
+from mapkit.core.safe_text import shown
 from mapkit.core.verdict import Verdict
 from mapkit.grader import config
 from mapkit.grader.judge.results import AnyCaseResult, CaseMaps, CaseResult, Detail
 from mapkit.grader.judge.run_failure import failure_verdict
 from mapkit.grader.judge.run_judging import REFUSED_HIDDEN, GradeSettings, refuses_hidden
+from mapkit.grader.judge.score_texts import (
+    check_details,
+    first_difference_found,
+    printable,
+    replay_input,
+    score_summary,
+)
 from mapkit.grader.judge.scoring import Checks, MapScore, ScanChecker, score_maps
+from mapkit.grader.judge.submissions import Submission
+from mapkit.grader.judge.suite import GradingCase
 from mapkit.grader.levels.noise_grading import grade_noise_case, noise_case_result
-from mapkit.grader.outputs.feedback import check_details, first_difference_found, printable, replay_input, score_summary
-from mapkit.grader.outputs.safe_text import shown
 from mapkit.grader.sandbox.child_pool import ChildPool
 from mapkit.grader.sandbox.monitor import RunStatus, SandboxRun
 from mapkit.grader.sandbox.run import run_in_sandbox
-from mapkit.grader.submissions import Submission
-from mapkit.grader.suite import GradingCase
 from mapping_assignment.replay import MAX_RECORDED_CHANGES, ReplayInput
 
 __all__ = [

@@ -26,16 +26,15 @@ from mapkit.grader import config
 from mapkit.grader.judge.results import NoiseCaseResult, NoiseMaps
 from mapkit.grader.judge.run_failure import failure_verdict
 from mapkit.grader.judge.run_judging import REFUSED_HIDDEN, GradeSettings, refuses_hidden
+from mapkit.grader.judge.score_texts import printable, updates_text
 from mapkit.grader.judge.scoring import ScanChecker, UpdateSummary
-from mapkit.grader.levels.noise_score import NoiseScore, noise_points, score_noisy_map
+from mapkit.grader.judge.submissions import Submission
+from mapkit.grader.judge.suite import GradingCase
+from mapkit.grader.levels.noise_score import NoiseScore, noise_points, points_text, score_noisy_map
 from mapkit.grader.levels.noise_truth import NoiseBands
-from mapkit.grader.outputs.feedback import printable, updates_text
-from mapkit.grader.outputs.noise_feedback import points_text
 from mapkit.grader.sandbox.child_pool import ChildPool
 from mapkit.grader.sandbox.monitor import RunStatus, SandboxRun
 from mapkit.grader.sandbox.run import SubmissionFiles, run_in_sandbox
-from mapkit.grader.submissions import Submission
-from mapkit.grader.suite import GradingCase
 from mapping_assignment.submission import COUNTING_CLASS, MAIN_NAME
 
 __all__ = [

@@ -6,6 +6,5 @@ __all__ = [
     "gradescope_results",
     "noise_feedback",
     "report",
-    "safe_text",
     "table",
 ]

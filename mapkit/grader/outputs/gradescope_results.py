@@ -37,7 +37,7 @@ from typing import Any, Literal, NamedTuple
 from mapkit.core.verdict import Verdict
 from mapkit.grader import config
 from mapkit.grader.judge.results import CaseResult, CheckName, NoiseCaseResult, SubmissionResult
-from mapkit.grader.outputs.noise_feedback import points_text
+from mapkit.grader.levels.noise_score import points_text
 
 __all__ = [
     "FAILURE_TEST_NAME",

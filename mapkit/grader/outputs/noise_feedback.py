@@ -32,9 +32,9 @@ from PIL import Image
 from mapkit.core.atomic_write import write_bytes_atomically
 from mapkit.core.cells import FALSE_OCCUPIED_COLOUR, MISSED_WALL_COLOUR, OCCUPIED, TRAIL_COLOUR
 from mapkit.core.render import cells_to_rgb, write_map_png
+from mapkit.core.safe_text import safe_file_name
 from mapkit.grader.judge.results import NoiseCaseResult, SubmissionResult
-from mapkit.grader.levels.noise_score import near_cells
-from mapkit.grader.outputs.safe_text import safe_file_name
+from mapkit.grader.levels.noise_score import near_cells, points_text
 
 __all__ = [
     "NOISE_PICTURE_NAMES",
@@ -44,7 +44,6 @@ __all__ = [
     "noise_picture",
     "noise_summary_text",
     "noise_table_lines",
-    "points_text",
     "write_noise_pictures",
 ]
 
@@ -59,15 +58,6 @@ class NoiseMarks(NamedTuple):
     false_occupied: np.ndarray
     missed: np.ndarray
     trail_outline: np.ndarray
-
-
-def points_text(points: float) -> str:
-    """Points as the reports show them.
-
-    >>> points_text(10.0), points_text(6.125), points_text(0)
-    ('10', '6.12', '0')
-    """
-    return f"{round(points, 2):g}"
 
 
 def noise_marks(got: np.ndarray, truth: np.ndarray, dynamic: np.ndarray) -> NoiseMarks:

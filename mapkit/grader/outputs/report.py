@@ -55,12 +55,11 @@ from pathlib import Path
 from typing import Any
 
 from mapkit.core.atomic_write import write_text_atomically
+from mapkit.core.safe_text import csv_cell, safe_file_name
 from mapkit.core.verdict import Verdict
 from mapkit.grader.judge.results import CaseResult, CheckName, Detail, NoiseCaseResult, SubmissionResult
 from mapkit.grader.judge.scoring import Checks
-from mapkit.grader.levels.noise_score import NoiseScore
-from mapkit.grader.outputs.noise_feedback import points_text
-from mapkit.grader.outputs.safe_text import csv_cell, safe_file_name
+from mapkit.grader.levels.noise_score import NoiseScore, points_text
 
 __all__ = [
     "SCHEMA",

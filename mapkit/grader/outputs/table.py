@@ -10,11 +10,11 @@ from __future__ import annotations
 
 from typing import Literal, NamedTuple
 
+from mapkit.core.safe_text import shown
 from mapkit.core.verdict import Verdict
 from mapkit.grader import config
 from mapkit.grader.judge.results import CaseResult, NoiseCaseResult, SubmissionResult
 from mapkit.grader.outputs.noise_feedback import noise_summary_text, noise_table_lines
-from mapkit.grader.outputs.safe_text import shown
 
 __all__ = ["COURSE_CASES", "CaseSelection", "format_submission", "format_summary_line", "sandbox_text"]
 

@@ -4,22 +4,20 @@
 submission's files, a case and the limits, and returns the run. The other
 modules are its parts: the jail (``jail``) or the dedicated uid
 (``uid_sandbox``, ``uid_claims``), the cgroup, the child that runs inside
-(``child``, ``child_limits``), the monitor and the scan watch, and the
-hostile probes of ``python -m mapkit.grader sandbox-check`` (``check``).
+(``child``, ``child_limits``), the seccomp filter, the monitor and the
+scan watch. The hostile probes of ``python -m mapkit.grader sandbox-check``
+use it from above (``mapkit.grader.sandbox_check``).
 """
 
 __all__ = [
     "captured_output",
     "cgroup",
-    "check",
-    "check_channels",
     "child",
     "child_limits",
     "child_pool",
     "jail",
     "limits",
     "monitor",
-    "probes",
     "run",
     "run_cpu",
     "scan_watch",

@@ -1,4 +1,4 @@
-"""sandbox-check's rows for the channels between runs and what staff read (``mapkit.grader.sandbox.check`` runs them).
+"""sandbox-check's rows for the channels between runs and what staff read (``check`` runs them).
 
 * machine-wide counters: a probe reads ``/proc/sys/kernel/pty/nr``,
   ``/proc/stat``, ``/proc/loadavg``, ``/proc/meminfo``, its mount table and
@@ -21,13 +21,13 @@ import threading
 from collections.abc import Callable
 from typing import NamedTuple, Protocol
 
+from mapkit.core.safe_text import csv_cell, safe_file_name, shown
 from mapkit.grader.judge.run_phases import PhasedRuns, RunTask
-from mapkit.grader.outputs.safe_text import csv_cell, safe_file_name, shown
 from mapkit.grader.sandbox.jail import SandboxMode
 from mapkit.grader.sandbox.limits import Limits
 from mapkit.grader.sandbox.monitor import RunStatus, SandboxRun
-from mapkit.grader.sandbox.probes import SPINNERS_PROBE, USERNS_PROBE
 from mapkit.grader.sandbox.seccomp_filter import syscall_number
+from mapkit.grader.sandbox_check.probes import SPINNERS_PROBE, USERNS_PROBE
 
 __all__ = ["COUNTERS_PROBE", "KEYRING_PROBE", "channel_rows"]
 

@@ -8,7 +8,7 @@ A row holds, fails, or does not apply to the mode (the whole run's memory
 and disk are bounded only where a cgroup or the jail's tmpfs exist, and
 the machine's counters are hidden only in the jail); the channels between
 runs, the CPU of forked processes and student-controlled names have rows
-of their own (``mapkit.grader.sandbox.check_channels``). The exit code is 1 when
+of their own (``mapkit.grader.sandbox_check.channels``). The exit code is 1 when
 any row that should hold does not.
 """
 
@@ -28,11 +28,20 @@ from pathlib import Path
 from mapkit.core.case import load_case
 from mapkit.grader import config
 from mapkit.grader.batch import secret_paths_for
-from mapkit.grader.sandbox.check_channels import CheckRow, channel_rows
 from mapkit.grader.sandbox.jail import SandboxMode, processes_in_pid_namespace
 from mapkit.grader.sandbox.limits import Limits
 from mapkit.grader.sandbox.monitor import SandboxRun
-from mapkit.grader.sandbox.probes import (
+from mapkit.grader.sandbox.run import (
+    PACKAGE_ROOT,
+    SandboxError,
+    SubmissionFiles,
+    refuse_readable_secrets,
+    remove_tree,
+    run_in_sandbox,
+)
+from mapkit.grader.sandbox.uid_sandbox import processes_of
+from mapkit.grader.sandbox_check.channels import CheckRow, channel_rows
+from mapkit.grader.sandbox_check.probes import (
     DISK_PROBE,
     FILES_PROBE,
     IPC_READER,
@@ -44,15 +53,6 @@ from mapkit.grader.sandbox.probes import (
     SECRET_NAMES,
     SIGNAL_PROBE,
 )
-from mapkit.grader.sandbox.run import (
-    PACKAGE_ROOT,
-    SandboxError,
-    SubmissionFiles,
-    refuse_readable_secrets,
-    remove_tree,
-    run_in_sandbox,
-)
-from mapkit.grader.sandbox.uid_sandbox import processes_of
 
 __all__ = ["CheckRow", "leftover_processes", "run_sandbox_check", "sandbox_rows"]
 
