@@ -1,10 +1,11 @@
-"""``python -m scripts.readme_pictures``: the README's picture of the noise level, made from a committed case.
+"""``python -m scripts.readme_pictures``: the documents' picture of the noise level, made from a committed case.
 
-``docs/noise_naive_vs_counting.png`` shows, side by side and two pixels a
-cell, three maps of the public noisy case ``person_in_the_hall``: the exact
-E/C solution's (``expected/c_map.png``, which trusts every reading), the
-counting reference's (``mapkit.reference.counting``) and the truth (the
-noise-free twin's C map). The same case always gives the same bytes, and
+``docs/noise_naive_vs_counting.png``, shown in ``docs/students.md``, holds
+side by side, two pixels a cell, three maps of the public noisy case
+``person_in_the_hall``: the exact E/C solution's (``expected/c_map.png``,
+which trusts every reading), the counting reference's
+(``mapkit.reference.counting``) and the truth (the noise-free twin's C
+map). The same case always gives the same bytes, and
 ``tests/test_readme_pictures.py`` checks the committed file against a
 regeneration. Exit code 0 when written, 1 when the case cannot be read.
 """
@@ -45,7 +46,7 @@ def noise_picture(case_dir: Path = CASE) -> np.ndarray:
 
 
 def main(argv: list[str] | None = None) -> int:
-    del argv  # no options: the picture is the README's
+    del argv  # no options: the picture is docs/students.md's
     try:
         picture = noise_picture()
     except (CaseError, OSError, ValueError) as error:

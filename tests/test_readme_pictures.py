@@ -1,4 +1,4 @@
-"""The README's picture of the noise level is what ``scripts.readme_pictures`` makes of the committed case."""
+"""docs/students.md's picture of the noise level is what ``scripts.readme_pictures`` makes of the committed case."""
 
 from __future__ import annotations
 
