@@ -1,46 +1,12 @@
-"""The grader's records: JSON per submission and the class's CSV gradebook.
+"""The grader's records: the JSON record of each submission and the class's CSV gradebook.
 
-The JSON record of a submission (``schema`` 1; keys are only ever added)::
-
-    {"schema": 1, "submission": "alice", "path": ".../alice/mapping.py",
-     "total": <points>, "max": <POINTS_PER_CASE x cases>, "grade": "E", "key": "<rerun hash>",
-     "sandbox": {"mode": "bubblewrap", "user": ..., "namespaces": ..., "files": ...,
-                 "memory": ..., "limits": "all set"},
-     "cases": [{"name": "stage_1", "hidden": false, "verdict": "WA",
-                "e": <E_POINTS>, "c": 0, "points": <E_POINTS>, "max_points": <POINTS_PER_CASE>,
-                "checks": {"map": false, "updates": true, "inflated": true},
-                "time_s": 6.5, "cpu_s": 6.5, "wall_s": 6.6, "message": "...",
-                "details": ["map: ..."],
-                "details_by_check": {"occupied": [], "map": ["map: ..."], "updates": [], "inflated": []},
-                "output": "..."}]}
-
-With noisy cases graded (the noise level, outside ``total`` and
-``grade``), the record also holds, after ``cases``::
-
-     "noise_total": 27.3, "noise_max": <NOISE_POINTS_PER_CASE x noisy cases>,
-     "noise_cases": [{"name": "noisy_glass_office", "hidden": false, "verdict": "WA",
-                      "points": 7.3, "max_points": <NOISE_POINTS_PER_CASE>, "taken": true, "updates_valid": true,
-                      "scores": {"precision": 0.85, "recall": 0.9, "f1": 0.87, "free_mapped_free": 0.96,
-                                 "trail_cells": 0, "trail_left_occupied": 0,
-                                 "predicted_occupied": 2800, "true_occupied": 1621},
-                      "cpu_s": 4.1, "wall_s": 4.3, "message": "...", "details": ["noise: ..."],
-                      "output": "..."}]
-
-``taken`` is false for a submission without ``CountingMapping``;
-``scores`` (``mapkit.grader.levels.noise_score.NoiseScore``) and ``updates_valid`` are
-``null`` when the map was not scored, and for a hidden case.
-
-``verdict`` is one of AC WA RTE TLE MLE JE; a check is ``true``,
-``false`` or ``null`` (not evaluated: the run did not reach the end, or a
-hidden case); ``cpu_s`` is CPU seconds, and so is ``time_s``, its older
-name. ``details`` are the lines of what failed; ``details_by_check`` holds
-the same lines under the check each explains (``occupied`` for the E
-level). ``--json`` writes the record of one submission, or a list of
-records for several.
-
-The gradebook has one row per student: ``student``, one column of points
-per case, ``total``, ``max``, ``grade``; with noisy cases graded, then one
-column per noisy case (``<case> (noise)``), ``noise_total`` and ``noise_max``.
+``record`` builds a submission's record, ``write_json`` writes one or a
+list of them, and ``read_record`` reads one back, so that a rerun can
+reuse it; ``gradebook_text`` and ``write_gradebook`` make the gradebook.
+What every key and column means is written once, in ``docs/formats.md``;
+``tests/test_docs.py`` fails when this module writes a key that page does
+not name, or the page names one it does not write, so a key is added in
+both at once. Keys are only ever added within ``SCHEMA`` 1.
 
 Gradescope's ``results.json`` is written by ``mapkit.grader.outputs.gradescope_results``.
 """
