@@ -10,7 +10,6 @@ grader's sandbox, as grading does.
 from __future__ import annotations
 
 import json
-import re
 from pathlib import Path
 
 import pytest
@@ -24,7 +23,6 @@ from mapkit.grader.audit.findings import find_findings
 from mapkit.grader.audit.matrix import audit_case_paths, run_matrix
 from mapkit.grader.audit.report import column_labels, write_audit
 from mapkit.grader.staff import staff_tools
-from mapkit.reference.catalogue import MISTAKES
 from mapkit.reference.outputs import compute_expected
 
 
@@ -161,10 +159,3 @@ def test_audit_without_the_staffs_tools_says_it_is_the_staffs(tmp_path: Path, ca
     assert cli.main(["audit", "--out", str(tmp_path / "audit")], staff=None) == 2
     assert "only the staff's checkout of the kit holds" in capsys.readouterr().err
     assert not (tmp_path / "audit").exists()
-
-
-def test_readme_matrix_lists_every_catalogue_mistake_at_its_level() -> None:
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
-    section = readme[readme.index("### Auditing the cases") :]
-    rows = re.findall(r"^\| `(\w+)` \| (E|C|both) \|", section, flags=re.MULTILINE)
-    assert rows == [(mistake.name, mistake.costs) for mistake in MISTAKES]

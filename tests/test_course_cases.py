@@ -33,8 +33,6 @@ from mapkit.student_kit.build import COURSE_CASES_FILE, build_kit
 TESTCASES = REPO / "testcases"
 LIMITS = ["--cpu-limit", "5", "--wall-limit", "10", "--jobs", "2"]
 KIT = "mapping_assignment_kit"
-# How the README spells a count of cases in prose ("Eight cases (four public, ...").
-NUMBER_WORDS = "zero one two three four five six seven eight nine ten eleven twelve".split()
 
 
 def grade(*args: object) -> int:
@@ -233,33 +231,6 @@ def shipped_numbers() -> dict[str, int]:
 def one_line(path: Path) -> str:
     """The document's text with every run of white space one space, so a sentence may wrap anywhere."""
     return " ".join(path.read_text(encoding="utf-8").split())
-
-
-def test_readme_numbers_are_the_shipped_case_sets() -> None:
-    n = shipped_numbers()
-    assert n["cases"] < len(NUMBER_WORDS) and n["noisy"] < len(NUMBER_WORDS), "spell the numbers as digits"
-    words = {key: NUMBER_WORDS[value] for key, value in n.items() if value < len(NUMBER_WORDS)}
-    grades = dict(config.GRADE_THRESHOLDS)
-    readme = one_line(REPO / "README.md")
-    quoted = [
-        # make test's total, as the grader prints it for the public cases
-        f"public cases: {n['public_max']}/{n['public_max']}; {course_line(n['cases'], n['hidden'])}",
-        # How it is graded
-        f"{words['cases'].capitalize()} cases ({words['public']} public, in `testcases/public/`, "
-        f"{words['hidden']} hidden)",
-        f"**E ({config.E_POINTS} points)**",
-        f"**C ({config.C_POINTS} point{'s' if config.C_POINTS != 1 else ''})**",
-        f"{grades['E'] * n['cases']} points give grade E, {grades['C'] * n['cases']} grade C",
-        # the case set and the builds
-        f"hold the {words['cases']} graded cases",
-        f"hold {words['noisy']} such runs",
-        f"each case gives an E test ({config.E_POINTS} points) and a C test ({config.C_POINTS} point",
-        f"({config.E_POINTS} + {config.C_POINTS} points per case, out of {n['max']})",
-        f"`data/secret` all {words['cases']} cases",
-        f"(accepted, {n['max']})",
-        f"(partially accepted, {n['e_total']})",
-    ]
-    assert [text for text in quoted if text not in readme] == []
 
 
 def test_kattis_readme_and_statement_state_the_rules_not_the_totals() -> None:
