@@ -29,10 +29,12 @@ HINTS ?= course
 
 setup: $(INSTALLED)
 
-$(INSTALLED): pyproject.toml
+# The tested versions: constraints.txt pins every package the venv gets. Another Python in its own venv:
+# make setup PYTHON=python3.10 VENV=.venv/py310 (any target takes the two).
+$(INSTALLED): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[dev]'
+	$(PY) -m pip install --quiet -c constraints.txt -e '.[dev]'
 	touch $@
 
 run: $(INSTALLED)

@@ -224,9 +224,13 @@ def test_build_command_writes_the_zip_and_says_what_it_holds(tmp_path: Path, cap
     assert f"wrote {out}" in capsys.readouterr().out
 
 
-def test_requirements_are_the_kits_runtime_dependencies() -> None:
-    pyproject = (REPO / "pyproject.toml").read_text()
-    assert all(f'"{requirement}"' in pyproject for requirement in build.REQUIREMENTS)
+def test_zip_requirements_pin_the_runtime_packages_as_constraints_txt_does(autograder_zip: Path) -> None:
+    with zipfile.ZipFile(autograder_zip) as opened:
+        shipped = opened.read("requirements.txt").decode("utf-8")
+    assert shipped == build.requirements_text()
+    pinned = [line for line in shipped.splitlines() if not line.startswith("#")]
+    assert pinned and all("==" in line for line in pinned)
+    assert {build.normalized_name(line.split("==")[0]) for line in pinned} == {"numpy", "pillow"}
 
 
 def test_doctests_of_the_gradescope_modules_pass() -> None:

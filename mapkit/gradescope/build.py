@@ -5,7 +5,9 @@ The zip (Gradescope's autograder specification) holds, at its top level:
 * ``setup.sh``: run once, as root, when Gradescope builds the image:
   installs Python 3 and ``requirements.txt`` into a virtual environment;
 * ``run_autograder``: run per submission (``mapkit.gradescope.autograde``);
-* ``requirements.txt``: the grader's pip packages (``REQUIREMENTS``);
+* ``requirements.txt``: the grader's pip packages (``RUNTIME_PACKAGES``) at
+  the versions CI tests: their lines of the repository's ``constraints.txt``,
+  markers and all (``requirements_text``), so no version is written twice;
 * the Python files the autograder's programs load (``PROGRAMS``: the
   autograder, the grader and its sandboxed child), chosen by
   ``mapkit.shipping.closure``, which refuses any solution: the expected outputs are
@@ -26,6 +28,7 @@ stops the build (``BuildError``) and leaves no zip behind.
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from collections.abc import Iterable
 from pathlib import Path
@@ -39,18 +42,23 @@ from mapkit.shipping.closure import ClosureError, module_closure
 from mapkit.shipping.zip_file import deterministic_zip
 
 __all__ = [
+    "CONSTRAINTS",
     "DEFAULT_OUT",
     "EXECUTABLES",
     "PROGRAMS",
     "REPO_ROOT",
-    "REQUIREMENTS",
+    "RUNTIME_PACKAGES",
     "SUITES",
     "BuildError",
     "BuildSummary",
+    "Pin",
     "ZipEntry",
     "autograder_entries",
     "build_autograder",
     "main",
+    "normalized_name",
+    "read_constraints",
+    "requirements_text",
 ]
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -58,10 +66,14 @@ DEFAULT_OUT = Path("dist/gradescope_autograder.zip")
 # The two scripts Gradescope looks for, from gradescope/ to the zip's top level.
 EXECUTABLES = ("setup.sh", "run_autograder")
 PROGRAMS = ("mapkit.gradescope.autograde", "mapkit.grader.__main__", "mapkit.grader.sandbox.child")
-THIRD_PARTY = ("numpy", "PIL")  # what REQUIREMENTS install, as imported
+THIRD_PARTY = ("numpy", "PIL")  # what RUNTIME_PACKAGES install, as imported
 SUITES = ("public", "hidden")
-# pyproject.toml's runtime dependencies less rosbags, which only scripts/ (making cases) needs.
-REQUIREMENTS = ("numpy>=1.24", "Pillow>=10")
+# pyproject.toml's runtime dependencies less rosbags and PyYAML, which only scripts/ (making cases) needs.
+RUNTIME_PACKAGES = ("numpy", "Pillow")
+# At the repository's root: the versions make setup installs and CI tests, one package==version a line.
+CONSTRAINTS = "constraints.txt"
+# name==version, then optionally ; and an environment marker (pip freeze's names and versions).
+_PIN = re.compile(r"(?P<name>[A-Za-z0-9](?:[A-Za-z0-9._-]*[A-Za-z0-9])?)==(?P<version>[A-Za-z0-9.!+_-]+)")
 _EXPECTED_FILES = (E_MAP_NAME, C_MAP_NAME, INFLATED_NAME, BOUNDS_NAME)
 _NOISE_FILES = (TRUTH_NAME, DYNAMIC_NAME, SCORES_NAME)
 
@@ -76,6 +88,14 @@ class ZipEntry(NamedTuple):
     executable: bool = False
 
 
+class Pin(NamedTuple):
+    name: str  # as the file spells it
+    version: str
+    marker: str  # the environment marker after ";", or ""
+    line: int  # 1-based
+    text: str  # the line without its comment and outer spaces
+
+
 class BuildSummary(NamedTuple):
     path: Path
     entries: int
@@ -83,6 +103,61 @@ class BuildSummary(NamedTuple):
     public_cases: int
     hidden_cases: int
     noise_cases: int = 0  # of the noise level, public and hidden
+
+
+def normalized_name(name: str) -> str:
+    """A package's name as pip compares them (PEP 503).
+
+    >>> normalized_name("Typing_Extensions"), normalized_name("ruamel.yaml")
+    ('typing-extensions', 'ruamel-yaml')
+    """
+    return re.sub(r"[-_.]+", "-", name).lower()
+
+
+def read_constraints(path: Path) -> list[Pin]:
+    """Every pin of a constraints file (``#`` comments and blank lines skipped); raises ``BuildError``.
+
+    A package may have several lines only when each has a marker (a release for older Pythons beside the
+    newer one's).
+    """
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as error:
+        reason = error.strerror if isinstance(error, OSError) else "not UTF-8 text"
+        raise BuildError(f"{path}: cannot be read ({reason}); it pins the versions the autograder installs") from None
+    pins: list[Pin] = []
+    for number, raw in enumerate(lines, start=1):
+        text = raw.split("#", 1)[0].strip()
+        if not text:
+            continue
+        requirement, _, marker = (part.strip() for part in text.partition(";"))
+        match = _PIN.fullmatch(requirement)
+        if match is None or (";" in text and not marker):
+            raise BuildError(
+                f"{path}:{number}: {text!r} is not package==version, optionally followed by ; and a marker"
+            )
+        pins.append(Pin(match["name"], match["version"], marker, number, text))
+    seen: dict[str, Pin] = {}
+    for pin in pins:
+        first = seen.setdefault(normalized_name(pin.name), pin)
+        if first is not pin and not (first.marker and pin.marker):
+            raise BuildError(
+                f"{path}:{pin.line}: {pin.name} is pinned on line {first.line} too; "
+                "two lines for one package need a python_version marker each"
+            )
+    return pins
+
+
+def requirements_text(repo: Path = REPO_ROOT) -> str:
+    """The zip's requirements.txt: the lines of ``CONSTRAINTS`` that pin ``RUNTIME_PACKAGES``, in its order."""
+    path = repo / CONSTRAINTS
+    pins = read_constraints(path)
+    wanted = {normalized_name(name) for name in RUNTIME_PACKAGES}
+    unpinned = sorted(wanted - {normalized_name(pin.name) for pin in pins})
+    if unpinned:
+        raise BuildError(f"{path}: pins no version of {', '.join(unpinned)}; add package==version (pip freeze)")
+    header = f"# {' and '.join(RUNTIME_PACKAGES)} at the versions CI tests: their lines of the kit's {CONSTRAINTS}."
+    return "".join(f"{line}\n" for line in [header, *(pin.text for pin in pins if normalized_name(pin.name) in wanted)])
 
 
 def _regular_files(folder: Path, repo: Path) -> Iterable[Path]:
@@ -134,8 +209,8 @@ def autograder_entries(repo: Path = REPO_ROOT, noise: bool | None = None) -> tup
     ``noise`` (default: ``config.NOISE_IN_ALL_SUITES``) ships the noise level's suites too.
     """
     scripts = [_read(repo / "mapkit" / "gradescope" / name, repo, executable=True, name=name) for name in EXECUTABLES]
-    requirements = ZipEntry("requirements.txt", "".join(f"{line}\n" for line in REQUIREMENTS).encode())
     cases, counts = _case_entries(repo, config.NOISE_IN_ALL_SUITES if noise is None else noise)
+    requirements = ZipEntry("requirements.txt", requirements_text(repo).encode())
     entries = [*scripts, requirements, *_package_entries(repo), *cases]
     names = [entry.name for entry in entries]
     if len(set(names)) != len(names):

@@ -29,6 +29,8 @@ if sys.version_info < (3, 10):
     )
 PYTHON
 
+# requirements.txt pins numpy and Pillow to the versions CI tests (the kit's
+# constraints.txt): one line for Python 3.10 (Ubuntu 22.04), one for newer.
 python3 -m venv "$VENV"
 "$VENV/bin/python" -m pip install --no-cache-dir --upgrade pip
 "$VENV/bin/python" -m pip install --no-cache-dir -r "$SOURCE/requirements.txt"
