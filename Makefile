@@ -25,7 +25,7 @@ RAYTRACE ?= given
 # level); course: the course's own wording and only the rules that cell-exact grading needs.
 HINTS ?= course
 
-.PHONY: setup run test grade audit check lint testcases student-kit gradescope kattis kattis-check bench clean
+.PHONY: setup run test test-fast grade audit check lint testcases student-kit gradescope kattis kattis-check bench clean
 
 setup: $(INSTALLED)
 
@@ -110,6 +110,10 @@ lint: $(INSTALLED)
 check: lint
 	$(PY) -m ruff format --check .
 	$(PY) -m pytest -n 2 --dist loadfile
+
+# The suite less the tests marked slow (.ci/run runs it on Python 3.10 too).
+test-fast: $(INSTALLED)
+	$(PY) -m pytest -n 2 --dist loadfile -m "not slow"
 
 clean:
 	rm -rf $(VENV) build dist *.egg-info .pytest_cache .ruff_cache
