@@ -25,14 +25,16 @@ RAYTRACE ?= given
 # level); course: the course's own wording and only the rules that cell-exact grading needs.
 HINTS ?= course
 
-.PHONY: setup run test grade audit check lint testcases student-kit gradescope kattis kattis-check bench clean
+.PHONY: setup run test test-fast grade audit check lint testcases student-kit gradescope kattis kattis-check bench clean
 
 setup: $(INSTALLED)
 
-$(INSTALLED): pyproject.toml
+# The tested versions: constraints.txt pins every package the venv gets. Another Python in its own venv:
+# make setup PYTHON=python3.10 VENV=.venv/py310 (any target takes the two).
+$(INSTALLED): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[dev]'
+	$(PY) -m pip install --quiet -c constraints.txt -e '.[dev]'
 	touch $@
 
 run: $(INSTALLED)
@@ -108,6 +110,10 @@ lint: $(INSTALLED)
 check: lint
 	$(PY) -m ruff format --check .
 	$(PY) -m pytest -n 2 --dist loadfile
+
+# The suite less the tests marked slow (.ci/run runs it on Python 3.10 too).
+test-fast: $(INSTALLED)
+	$(PY) -m pytest -n 2 --dist loadfile -m "not slow"
 
 clean:
 	rm -rf $(VENV) build dist *.egg-info .pytest_cache .ruff_cache
