@@ -9,12 +9,14 @@ from __future__ import annotations
 import statistics
 import time
 from collections.abc import Callable, Sequence
-from typing import NamedTuple
+from dataclasses import dataclass
 
 __all__ = ["Timing", "from_runs", "time_alternating", "time_pair"]
 
 
-class Timing(NamedTuple):
+# Not a NamedTuple, whose tuple.count its ``count`` would hide.
+@dataclass(frozen=True)
+class Timing:
     """Seconds of every run, and their median."""
 
     runs: tuple[float, ...]

@@ -56,6 +56,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -123,7 +124,9 @@ class HelloFrame(NamedTuple):
     isolation: dict[str, Any]
 
 
-class ScanFrame(NamedTuple):
+# Not a NamedTuple: its field ``index`` would hide tuple.index, and a frame is never used as a tuple.
+@dataclass(frozen=True)
+class ScanFrame:
     index: int
     shape: tuple[int, int]
     full: np.ndarray | None  # the whole map, when its shape changed

@@ -19,6 +19,7 @@ with ranges that scatter.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -53,13 +54,16 @@ ODD_RANGES = (0.01, 0.04)  # share of beams replaced by inf, nan, 0, too short, 
 EDGE_NAMES = ("left", "bottom", "right", "top")
 
 
-class Refusal(NamedTuple):
+# Dataclasses, not NamedTuples: a field named ``index`` would hide tuple.index, and neither is used as a tuple.
+@dataclass(frozen=True)
+class Refusal:
     index: int
     name: str
     reason: str
 
 
-class Candidate(NamedTuple):
+@dataclass(frozen=True)
+class Candidate:
     index: int
     kind: str
     laser: str
