@@ -58,7 +58,8 @@ class GridMap:
     def __getitem__(self, pos: tuple[int, int]) -> np.int8:
         x, y = pos
         if 0 <= x < self.__width and 0 <= y < self.__height:
-            return self.__cells[y, x]
+            cell: np.int8 = self.__cells[y, x]
+            return cell
         raise IndexError(self.__outside(x, y))
 
     def __setitem__(self, pos: tuple[int, int], value: int) -> None:
@@ -95,7 +96,8 @@ class GridMap:
 
     def cells(self) -> np.ndarray:
         """A copy of the cells as an ``int8`` array indexed ``[y, x]``."""
-        return self.__cells.copy()
+        cells: np.ndarray = self.__cells.copy()
+        return cells
 
     def to_message(self) -> OccupancyGrid:
         info = MapMetaData(

@@ -100,7 +100,8 @@ def trinary_pixels(cells: np.ndarray) -> np.ndarray:
     known = (ros >= 0) & (ros <= 100)
     pixels[known & (ros <= _SAVE_FREE_PERCENT)] = PIXEL_FREE
     pixels[known & (ros >= _SAVE_OCCUPIED_PERCENT)] = PIXEL_OCCUPIED
-    return pixels[::-1].copy()
+    top_first: np.ndarray = pixels[::-1].copy()
+    return top_first
 
 
 def pgm_bytes(pixels: np.ndarray) -> bytes:
@@ -208,4 +209,5 @@ def occupancy_from_image(
         cells = np.where(occupancy > occupied_thresh, ROS_OCCUPIED, cells)
         if mode == "scale":
             cells = np.where(alpha < 255, ROS_UNKNOWN, cells)
-    return cells.astype(np.int8)[::-1].copy()
+    bottom_first: np.ndarray = cells.astype(np.int8)[::-1].copy()
+    return bottom_first

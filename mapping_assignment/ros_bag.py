@@ -21,7 +21,7 @@ import shutil
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Literal, NamedTuple
+from typing import Any, Final, Literal, NamedTuple
 
 import numpy as np
 
@@ -67,7 +67,7 @@ _OCCUPANCY_GRID_UPDATE_DEFINITION = (
     "std_msgs/Header header\nint32 x\nint32 y\nuint32 width\nuint32 height\nint8[] data\n"
 )
 # Bag format 8 is the oldest rosbags writes, so the one older ROS 2 tools are likeliest to read.
-_ROS2_BAG_VERSION = 8
+_ROS2_BAG_VERSION: Final = 8
 _MAX_SECONDS = {"rosbag1": 2**32 - 1, "sqlite3": 2**31 - 1, "mcap": 2**31 - 1}
 
 

@@ -95,7 +95,8 @@ class RosOutputs:
             for flag, value in (("--storage", args.storage), ("--values", args.values)):
                 if value is not None:
                     raise RosOutputError(f"{flag}: applies to --bag, which is not given")
-            bag, storage, recorder = None, "mcap", None
+            bag, recorder = None, None
+            storage: Storage = "mcap"
         else:
             bag = out / DEFAULT_BAG_NAME if args.bag is True else args.bag
             storage = _storage(bag, args.storage)

@@ -217,21 +217,22 @@ class RunBag:
         return [build.transform(0, stamp_ns, parent, child, *_IDENTITY) for parent, child in links if parent != child]
 
 
-def _whole(value: Any) -> int | None:
+def _whole(value: object) -> int | None:
     if isinstance(value, bool) or not isinstance(value, int | np.integer):
         return None
     return int(value)
 
 
-def _read_update(update: Any, map_width: int, map_height: int) -> _Update | str:
+def _read_update(update: object, map_width: int, map_height: int) -> _Update | str:
     """The update as a rectangle of the map, or why it is not one."""
-    fields = {}
+    fields: dict[str, int] = {}
     for name in ("x", "y", "width", "height"):
         if not hasattr(update, name):
             return f"the update ({type(update).__name__}) has no field {name}"
-        fields[name] = _whole(getattr(update, name))
-        if fields[name] is None:
+        value = _whole(getattr(update, name))
+        if value is None:
             return f"its {name} is {getattr(update, name)!r}, not a whole number"
+        fields[name] = value
     x, y, width, height = fields["x"], fields["y"], fields["width"], fields["height"]
     if width < 0 or height < 0:
         return f"its size {width}x{height} is negative"

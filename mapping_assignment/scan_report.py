@@ -161,7 +161,7 @@ class ScanReporter:
             )
         full = cells.shape != self.previous.shape
         if full:
-            changed = values = np.empty(0, dtype=np.int8)
+            changed, values = np.empty(0, dtype=np.intp), np.empty(0, dtype=np.int8)
         else:
             changed = np.flatnonzero(cells != self.previous)
             values = cells.ravel()[changed]

@@ -71,9 +71,17 @@ class ScanRecord(NamedTuple):
     ranges: np.ndarray
     intensities: np.ndarray
 
-    def scan_values(self) -> tuple[float, ...]:
+    def scan_values(self) -> tuple[float, float, float, float, float, float, float]:
         """The scan's seven numbers (``SCAN_VALUE_FIELDS``), in the log's (and LaserScan's) order."""
-        return tuple(getattr(self, name) for name in SCAN_VALUE_FIELDS)
+        return (
+            self.angle_min,
+            self.angle_max,
+            self.angle_increment,
+            self.time_increment,
+            self.scan_time,
+            self.range_min,
+            self.range_max,
+        )
 
 
 # The scan's seven numbers, angle_min to range_max: the fields of ScanRecord
@@ -151,7 +159,10 @@ def _parse_line(line: str, number: int) -> ScanRecord:
     scan_seq = _whole_number("scan", "seq", scan[0])
     scan_stamp = _whole_number("scan", "stamp", scan[1])
     scan_frame = _frame("scan", scan[2])
-    scan_values = _field_numbers("scan", SCAN_VALUE_FIELDS, scan[3:-1])
+    # Seven numbers: the field count was checked above.
+    angle_min, angle_max, angle_increment, time_increment, scan_time, range_min, range_max = _field_numbers(
+        "scan", SCAN_VALUE_FIELDS, scan[3:-1]
+    )
 
     closing = line.find("]", opening)
     if closing < 0:
@@ -168,7 +179,13 @@ def _parse_line(line: str, number: int) -> ScanRecord:
         scan_seq,
         scan_stamp,
         scan_frame,
-        *scan_values,
+        angle_min,
+        angle_max,
+        angle_increment,
+        time_increment,
+        scan_time,
+        range_min,
+        range_max,
         ranges,
         intensities,
     )
@@ -221,7 +238,8 @@ def _field_numbers(part: str, names: Sequence[str], fields: Sequence[str]) -> li
     # field leaves two commas together, which numpy refuses, or a trailing one, a number short.
     values = _read_numbers(",".join(map(str.strip, fields)), ",", len(fields))
     if values is not None:
-        return values.tolist()
+        numbers: list[float] = values.tolist()
+        return numbers
     for name, field in zip(names, fields, strict=True):
         if not _is_number(field.strip()):
             raise _LineError(f"{part} field {name!r} is not a number: {field.strip()!r}")

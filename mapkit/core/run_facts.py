@@ -299,7 +299,8 @@ def _int(header: dict[str, Any], key: str, where: str, low: int = 0, high: int =
 
 def _float(header: dict[str, Any], key: str, where: str) -> float:
     value = header.get(key)
-    if type(value) not in (int, float) or value < 0:
+    # A bool is an int to isinstance, and no number here.
+    if isinstance(value, bool) or not isinstance(value, int | float) or value < 0:
         raise ChannelError(f"{where}: {key!r} must be a non-negative number, got {_show(value)}")
     return float(value)
 

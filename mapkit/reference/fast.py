@@ -26,7 +26,7 @@ from __future__ import annotations
 import math
 import sys
 from collections.abc import Sequence
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -250,7 +250,7 @@ def _packed_walk(
     moves = int(minor_offsets[-1])
     longest = int(major.max(initial=0))
     # int32 is faster, and exact while the products below and the move count fit.
-    work = np.int32 if 4 * (longest + 1) ** 2 < 2**31 and moves < 2**31 else np.int64
+    work: type[np.signedinteger[Any]] = np.int32 if 4 * (longest + 1) ** 2 < 2**31 and moves < 2**31 else np.int64
     beam_of_move = np.repeat(np.arange(beams), minor)
     in_y_mode = y_minor[beam_of_move]
     y_mode = in_y_mode.astype(work)
@@ -449,7 +449,7 @@ def inflate(cells: np.ndarray, radius: int) -> np.ndarray:
             near[: height - dy] |= row_has[dy:]
             if dy:
                 near[dy:] |= row_has[: height - dy]
-    inflated = cells.copy()
+    inflated: np.ndarray = cells.copy()
     inflated[near & ~obstacles] = C_SPACE
     return inflated
 

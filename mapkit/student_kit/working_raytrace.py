@@ -221,14 +221,28 @@ def _run_probe(kit: Path, report: Path, work: str) -> str:
     return ""
 
 
+def _named(entry: dict[str, object], key: str) -> Candidate | None:
+    """The candidate the probe's report line ``entry`` names under ``key`` ("started", "done"); None if no such key."""
+    if key not in entry:
+        return None
+    value = entry[key]
+    if isinstance(value, list) and len(value) == len(Candidate._fields):
+        path, module, qualname, line, kind = value
+        if isinstance(line, int) and all(isinstance(text, str) for text in (path, module, qualname, kind)):
+            return Candidate(path, module, qualname, line, kind)
+    raise ValueError(f"the probe's report names no candidate under {key!r}: {value!r}")
+
+
 def _problems(lines: list[dict[str, object]], problem: str) -> list[str]:
-    leaks, done = [], set()
+    leaks: list[str] = []
+    done: set[Candidate] = set()
     for entry in lines:
-        if "done" not in entry:
+        finished = _named(entry, "done")
+        if finished is None:
             continue
-        path, _, qualname, line, _ = entry["done"]  # type: ignore[misc]
-        done.add(tuple(entry["done"]))  # type: ignore[arg-type]
-        where = f"{path}:{line}: {qualname}"
+        done.add(finished)
+        path, qualname = finished.path, finished.qualname
+        where = f"{path}:{finished.line}: {qualname}"
         if entry.get("works"):
             leaks.append(
                 f"{where} returns the course's cells for every segment of the raytrace specification: it is a "
@@ -239,7 +253,8 @@ def _problems(lines: list[dict[str, object]], problem: str) -> list[str]:
                 f"{path}: cannot be imported to check {qualname} for a working raytrace: {entry['unimportable']}"
             )
     if problem:
-        started = [entry["started"] for entry in lines if "started" in entry and tuple(entry["started"]) not in done]
-        last = f" while calling {started[-1][0]}:{started[-1][3]}: {started[-1][2]}" if started else ""
+        named = (_named(entry, "started") for entry in lines)
+        started = [candidate for candidate in named if candidate is not None and candidate not in done]
+        last = f" while calling {started[-1].path}:{started[-1].line}: {started[-1].qualname}" if started else ""
         leaks.append(f"the check for a working raytrace {problem}{last}; the kit cannot be shown to ship none")
     return leaks

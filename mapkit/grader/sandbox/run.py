@@ -407,10 +407,16 @@ def remove_tree(path: str) -> None:
         return
     if not os.path.isdir(path):
         return
-    quiet = {"stdin": subprocess.DEVNULL, "stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
     # coreutils walk any depth without recursion; chmod first, for a grader that is not root.
-    subprocess.run(["chmod", "-R", "u+rwx", "--", path], check=False, timeout=120, **quiet)
-    subprocess.run(["rm", "-rf", "--one-file-system", "--", path], check=False, timeout=120, **quiet)
+    for command in (["chmod", "-R", "u+rwx", "--", path], ["rm", "-rf", "--one-file-system", "--", path]):
+        subprocess.run(
+            command,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            check=False,
+            timeout=120,
+        )
     if os.path.lexists(path):
         raise SandboxError(f"cannot remove the run's directory {path}")
 
