@@ -38,7 +38,7 @@ from rosbags.rosbag2 import ReaderError as Ros2ReaderError
 from rosbags.serde import SerdeError
 from rosbags.typesys import TypesysError
 
-from mapkit.core.course_log import SCAN_VALUE_FIELDS, ScanRecord, write_log
+from mapkit.core.course_log import ScanRecord, write_log
 from mapping_assignment.bag_errors import BagError, BagProblem
 from scripts.bag_writer import LASER_SCAN, ODOMETRY, ros2_typestore
 from scripts.recording import MAX_PAIRING_GAP_NS, OdomSample, Recording, ScanSample, pair_scans
@@ -280,7 +280,13 @@ def _scan_sample(seq: int, message: Any) -> ScanSample:
         seq,
         _stamp_ns(message.header),
         message.header.frame_id,
-        *(float(getattr(message, name)) for name in SCAN_VALUE_FIELDS),
+        float(message.angle_min),
+        float(message.angle_max),
+        float(message.angle_increment),
+        float(message.time_increment),
+        float(message.scan_time),
+        float(message.range_min),
+        float(message.range_max),
         # Copies: the deserialized arrays may be read-only views of the bag's buffer.
         np.array(message.ranges, dtype=np.float32),
         np.array(message.intensities, dtype=np.float32),

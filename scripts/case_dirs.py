@@ -7,10 +7,13 @@ import shutil
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
+from typing import TypeVar
 
 from mapkit.core.case import COURSE_PARAMS, MapParams
 
 __all__ = ["build_case_directory", "params_json"]
+
+_Made = TypeVar("_Made")
 
 
 def params_json(params: MapParams) -> str:
@@ -23,7 +26,7 @@ def params_json(params: MapParams) -> str:
     return json.dumps(changed, indent=2) + "\n"
 
 
-def build_case_directory(final: Path, make: Callable[[Path], int]) -> int:
+def build_case_directory(final: Path, make: Callable[[Path], _Made]) -> _Made:
     """Run ``make`` on a fresh folder beside ``final``, then put it in ``final``'s place; returns what ``make`` did.
 
     A failure leaves ``final`` as it was and no folder behind.

@@ -17,6 +17,7 @@ text format before the reference maps it, as every graded log does.
 
 from __future__ import annotations
 
+import functools
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -194,8 +195,6 @@ def generate_noise_case(spec: NoiseCaseSpec, directory: Path) -> int:
 def generate_noise_all(out: Path, specs: Sequence[NoiseCaseSpec] = NOISE_CASES, progress: bool = False) -> None:
     """Regenerate every noisy case under ``out``, each replacing its old directory only once it is complete."""
     for spec in specs:
-        scans = build_case_directory(
-            out / spec.suite / spec.name, lambda staging, spec=spec: generate_noise_case(spec, staging)
-        )
+        scans = build_case_directory(out / spec.suite / spec.name, functools.partial(generate_noise_case, spec))
         if progress:
             print(f"{spec.suite}/{spec.name}: {scans} scans", file=sys.stderr)

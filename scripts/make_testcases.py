@@ -22,6 +22,7 @@ with them.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import sys
 import tempfile
@@ -77,7 +78,12 @@ def simulate_case(spec: CaseSpec) -> Recording:
     world = load_world(find_world(spec.world))
     trajectory = None
     if spec.waypoints is not None or spec.laps > 1:
-        points = spec.waypoints if spec.waypoints is not None else world.trajectory.points
+        if spec.waypoints is not None:
+            points = spec.waypoints
+        elif isinstance(world.trajectory, WaypointPath):
+            points = world.trajectory.points
+        else:
+            raise ValueError(f"{spec.name}: laps repeat waypoints, and the world {spec.world} has none")
         trajectory = WaypointPath(tuple(points) * spec.laps)
     recording = simulate(world, trajectory, spec.scan, seed=spec.seed, duration=spec.duration)
     if spec.odd_ranges:
@@ -110,9 +116,7 @@ def generate_case(spec: CaseSpec, directory: Path) -> int:
 def generate_all(out: Path, specs: Sequence[CaseSpec] = CASES, progress: bool = False) -> None:
     """Regenerate every case under ``out``, each replacing its old directory only once it is complete."""
     for spec in specs:
-        scans = build_case_directory(
-            out / spec.suite / spec.name, lambda staging, spec=spec: generate_case(spec, staging)
-        )
+        scans = build_case_directory(out / spec.suite / spec.name, functools.partial(generate_case, spec))
         if progress:
             print(f"{spec.suite}/{spec.name}: {scans} scans", file=sys.stderr)
 
@@ -173,9 +177,8 @@ def generate_term_case(seed: int, index: int, scans: tuple[int, int], directory:
 def generate_term(hidden: Path, record: TermRecord, progress: bool = False) -> None:
     """Regenerate the set of ``record`` into the folder ``hidden``, each case replacing its old one once complete."""
     for name, index in record.cases:
-        scans = build_case_directory(
-            hidden / name, lambda staging, index=index: generate_term_case(record.seed, index, record.scans, staging)
-        )
+        make = functools.partial(generate_term_case, record.seed, index, record.scans)
+        scans = build_case_directory(hidden / name, make)
         if progress:
             print(f"{hidden.name}/{name}: {scans} scans (term seed {record.seed}, candidate {index})", file=sys.stderr)
     write_text_atomically(hidden / RECORD_NAME, record_text(record))
@@ -213,7 +216,7 @@ def main(argv: list[str] | None = None) -> int:
         with tempfile.TemporaryDirectory() as scratch:
             generate_course(Path(scratch), args.out)
             generate_noise_all(Path(scratch))
-            checked_in = {spec.suite for spec in (*CASES, *NOISE_CASES)}
+            checked_in = {spec.suite for spec in CASES} | {spec.suite for spec in NOISE_CASES}
             differences = [
                 f"{suite}/{line}"
                 for suite in sorted(checked_in)

@@ -59,7 +59,7 @@ from scripts.case_dirs import build_case_directory
 from scripts.make_testcases import write_candidate_case
 from scripts.procedural import Candidate, EdgeCoverage, Refusal, draw_candidate, edge_coverage
 from scripts.procedural.repeats import PublicRuns, case_poses, load_public_runs
-from scripts.simulate import world_from_json
+from scripts.simulate import WaypointPath, world_from_json
 from scripts.term_record import RECORD_NAME, TermRecord, record_text
 
 __all__ = ["TermError", "TermSettings", "build_term", "main", "write_term"]
@@ -111,6 +111,7 @@ def _log(message: str) -> None:
 def _checked_case(drawn: Candidate, folder: Path, public: PublicRuns) -> tuple[int, EdgeCoverage] | str:
     """Write the candidate's case into ``folder``; its scans and edge coverage, or why it is refused."""
     world = world_from_json(drawn.world, source=drawn.name)
+    assert isinstance(world.trajectory, WaypointPath), "a candidate's world file has waypoints"
     repeat = public.world_repeat(world, world.trajectory.points)
     if repeat:
         return repeat

@@ -14,7 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from mapkit.core.course_log import SCAN_VALUE_FIELDS, ScanRecord
+from mapkit.core.course_log import ScanRecord
 
 __all__ = ["MAX_PAIRING_GAP_NS", "OdomSample", "Recording", "ScanSample", "ScanValues", "pair_scans"]
 
@@ -34,23 +34,42 @@ class OdomSample(NamedTuple):
     angular: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
-# One sensor_msgs/LaserScan: the scan half of a ScanRecord, named as in the
-# message. Its seven numbers are taken from ScanRecord's list of them, so that
-# they are spelt out once. Every float is float32 in the message, and so are
-# the arrays (the intensities are often empty).
-ScanSample = NamedTuple(
-    "ScanSample",
-    [
-        ("seq", int),
-        ("stamp_ns", int),
-        ("frame", str),  # e.g. "base_scan"
-        *[(name, float) for name in SCAN_VALUE_FIELDS],
-        ("ranges", np.ndarray),
-        ("intensities", np.ndarray),
-    ],
-)
-# The seven numbers alone, angle_min to range_max: those every simulated scan carries, say.
-ScanValues = NamedTuple("ScanValues", [(name, float) for name in SCAN_VALUE_FIELDS])
+class ScanSample(NamedTuple):
+    """One sensor_msgs/LaserScan: the scan half of a ScanRecord, named as in the message.
+
+    Every float is float32 in the message, and so are the arrays (the
+    intensities are often empty). Its seven numbers are ScanRecord's, in
+    its order (``SCAN_VALUE_FIELDS``), and so are ``ScanValues``':
+
+    >>> from mapkit.core.course_log import SCAN_VALUE_FIELDS
+    >>> ScanSample._fields[3:10] == ScanValues._fields == SCAN_VALUE_FIELDS
+    True
+    """
+
+    seq: int
+    stamp_ns: int
+    frame: str  # e.g. "base_scan"
+    angle_min: float
+    angle_max: float
+    angle_increment: float
+    time_increment: float
+    scan_time: float
+    range_min: float
+    range_max: float
+    ranges: np.ndarray
+    intensities: np.ndarray
+
+
+class ScanValues(NamedTuple):
+    """The seven numbers alone, angle_min to range_max: those every simulated scan carries, say."""
+
+    angle_min: float
+    angle_max: float
+    angle_increment: float
+    time_increment: float
+    scan_time: float
+    range_min: float
+    range_max: float
 
 
 class Recording(NamedTuple):
@@ -75,7 +94,7 @@ def pair_scans(recording: Recording, max_gap_ns: int = MAX_PAIRING_GAP_NS) -> li
     stamps = np.array([sample.stamp_ns for sample in recording.odometry], dtype=np.int64)
     order = np.argsort(stamps, kind="stable")
     sorted_stamps = stamps[order]
-    records = []
+    records: list[ScanRecord] = []
     for scan in recording.scans:
         after = int(np.searchsorted(sorted_stamps, scan.stamp_ns, side="left"))
         candidates = [i for i in (after - 1, after) if 0 <= i < len(sorted_stamps)]
@@ -94,7 +113,13 @@ def pair_scans(recording: Recording, max_gap_ns: int = MAX_PAIRING_GAP_NS) -> li
                 scan.seq,
                 scan.stamp_ns,
                 scan.frame,
-                *(float(getattr(scan, name)) for name in SCAN_VALUE_FIELDS),
+                float(scan.angle_min),
+                float(scan.angle_max),
+                float(scan.angle_increment),
+                float(scan.time_increment),
+                float(scan.scan_time),
+                float(scan.range_min),
+                float(scan.range_max),
                 np.asarray(scan.ranges, dtype=np.float64),
                 np.asarray(scan.intensities, dtype=np.float64),
             )

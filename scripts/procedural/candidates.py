@@ -186,6 +186,7 @@ def draw_candidate(seed: int, index: int, scans: tuple[int, int] = (300, 900)) -
             loaded = world_from_json(world, source=name)
         except ValueError as error:
             return Refusal(index, name, f"the world is not valid: {error}")
+        assert loaded.trajectory is not None, "world_json writes the layout's waypoints"
         try:
             # Planned from the world file's waypoints, which the simulator drives.
             motion = plan_motion(loaded.trajectory)
@@ -254,4 +255,9 @@ def edge_coverage(case: Case) -> EdgeCoverage:
             across = (ends[:, 1 - axis] >= 0) & (ends[:, 1 - axis] < span)
             ending[low_edge] += int(((ends[:, axis] >= 0) & (ends[:, axis] < 1) & across).sum())
             ending[high_edge] += int(((ends[:, axis] >= size[axis] - 1) & (ends[:, axis] < size[axis]) & across).sum())
-    return EdgeCoverage(tuple(crossing), tuple(ending), outside)
+    return EdgeCoverage(_by_edge(crossing), _by_edge(ending), outside)
+
+
+def _by_edge(counts: list[int]) -> tuple[int, int, int, int]:
+    left, bottom, right, top = counts
+    return left, bottom, right, top

@@ -50,7 +50,7 @@ def draw_room(rng: np.random.Generator, width: float, height: float) -> Layout:
     # A revisit across the middle when the loop leaves time for it.
     if layout.path_length() < 11.0:
         layout.waypoints += [(width * _u(rng, 0.35, 0.65), height * _u(rng, 0.35, 0.65)), stops[2]]
-    inner = (-left, -bottom, width + right, height + top)
+    inner = [(-left, -bottom, width + right, height + top)]
     layout.straddle_edges(rng)
     layout.scatter(rng, int(rng.integers(3, 7)), inner, "pillar")
     layout.scatter(rng, int(rng.integers(3, 7)), inner, "box")
@@ -226,7 +226,7 @@ def draw_office(rng: np.random.Generator, width: float, height: float) -> Layout
     layout.waypoints = waypoints
     for c in range(columns):
         for r in range(2):
-            room = (xs[c], ys[r], xs[c + 1], ys[r + 1])
+            room = [(xs[c], ys[r], xs[c + 1], ys[r + 1])]
             layout.scatter(rng, int(rng.integers(1, 3)), room, "box")
             layout.scatter(rng, int(rng.integers(0, 2)), room, "bin")
     layout.straddle_edges(rng)

@@ -91,17 +91,17 @@ class Layout:
         self,
         rng: np.random.Generator,
         count: int,
-        region: Rect | Sequence[Rect],
+        regions: Sequence[Rect],
         kind: str,
         tries: int = 60,
     ) -> int:
-        """Place up to ``count`` obstacles (``"pillar"``, ``"bin"`` or ``"box"``) in ``region``.
+        """Place up to ``count`` obstacles (``"pillar"``, ``"bin"`` or ``"box"``) in ``regions``.
 
-        ``region`` is a rectangle (x0, y0, x1, y1) or several, such as the legs
-        of a corridor: each try picks one. Returns how many fit. Every try
+        ``regions`` are one rectangle (x0, y0, x1, y1) or several, such as the
+        legs of a corridor: each try picks one. Returns how many fit. Every try
         draws the same numbers whether it fits or not.
         """
-        rects = [region] if isinstance(region[0], int | float) else list(region)
+        rects = list(regions)
         placed = 0
         for _ in range(count * tries):
             if placed == count:
@@ -131,8 +131,8 @@ class Layout:
                 y = 0.0 if edge == 1 else self.height
                 region = (self.width * 0.1, y - 0.03, self.width * 0.9, y + 0.03)
             kind = ("pillar", "box", "bin")[int(rng.integers(3))]
-            if not self.scatter(rng, 1, region, kind):
-                self.scatter(rng, 1, region, "bin")  # a small one fits where the others did not
+            if not self.scatter(rng, 1, [region], kind):
+                self.scatter(rng, 1, [region], "bin")  # a small one fits where the others did not
 
     def turned(self, quarter_turns: int) -> Layout:
         """This layout turned by ``quarter_turns`` x 90 degrees about its window, which stays ``[0, w] x [0, h]``."""

@@ -25,7 +25,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn, get_args
 
-from .outputs import BagWriteError, log_text, write_recording_bag, write_text_log
+from .outputs import BagStorage, BagWriteError, log_text, write_recording_bag, write_text_log
 from .scan_model import ConfigError, Mount, ScanConfig, TooClose
 from .simulation import OdomConfig, SimulationError, simulate, simulate_twin
 from .trajectory import TrajectoryError, WaypointPath
@@ -218,10 +218,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         except OSError as error:
             print(f"error: --twin: cannot write {args.twin}: {error.strerror}", file=sys.stderr)
             return 1
-    for flag, path, storage in (
+    bags: tuple[tuple[str, Path | None, BagStorage], ...] = (
         ("--bag", args.bag, "rosbag1"),
         ("--ros2-bag", args.ros2_bag, args.storage or "sqlite3"),
-    ):
+    )
+    for flag, path, storage in bags:
         if path is None:
             continue
         try:

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import Literal, NamedTuple
+from typing import Literal, NamedTuple, TypeVar
 
 import numpy as np
 
@@ -143,9 +143,11 @@ class Motion(NamedTuple):
         )
 
 
-def _arc(
-    forward: np.ndarray, turn: np.ndarray, heading: np.ndarray, elapsed: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
+# The arcs' poses (arrays) and their planning (one step at a time) compute alike.
+_Values = TypeVar("_Values", np.ndarray, np.float64)
+
+
+def _arc(forward: _Values, turn: _Values, heading: _Values, elapsed: _Values) -> tuple[_Values, _Values]:
     """The displacement along an arc; the chord uses sinc so that a straight line needs no special case."""
     half = turn * elapsed / 2
     chord = forward * elapsed * np.sinc(half / math.pi)

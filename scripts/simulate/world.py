@@ -454,7 +454,7 @@ class _Reader:
     def trajectory(self, value: Any, where: str) -> Trajectory:
         if isinstance(value, dict) and "path" in value:
             fields = self.object(value, where, required=("path",), optional=())
-            samples = []
+            samples: list[PathSample] = []
             for index, item in enumerate(self.array(fields["path"], f"{where}.path")):
                 at = f"{where}.path[{index}]"
                 sample = PathSample(*self.numbers(item, at, 4, "[t, x, y, yaw]"))
