@@ -25,7 +25,7 @@ RAYTRACE ?= given
 # level); course: the course's own wording and only the rules that cell-exact grading needs.
 HINTS ?= course
 
-.PHONY: setup run test grade audit check lint testcases student-kit gradescope kattis kattis-check bench clean
+.PHONY: setup run test grade audit check lint typecheck testcases student-kit gradescope kattis kattis-check bench clean
 
 setup: $(INSTALLED)
 
@@ -105,7 +105,11 @@ bench: $(INSTALLED)
 lint: $(INSTALLED)
 	$(PY) -m ruff check .
 
-check: lint
+# mypy: strict on mapkit and mapping_assignment, looser on scripts and bench; [tool.mypy] lists what it checks.
+typecheck: $(INSTALLED)
+	$(PY) -m mypy
+
+check: lint typecheck
 	$(PY) -m ruff format --check .
 	$(PY) -m pytest -n 2 --dist loadfile
 
