@@ -56,6 +56,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -123,7 +124,9 @@ class HelloFrame(NamedTuple):
     isolation: dict[str, Any]
 
 
-class ScanFrame(NamedTuple):
+# Not a NamedTuple: its field ``index`` would hide tuple.index, and a frame is never used as a tuple.
+@dataclass(frozen=True)
+class ScanFrame:
     index: int
     shape: tuple[int, int]
     full: np.ndarray | None  # the whole map, when its shape changed
@@ -296,7 +299,8 @@ def _int(header: dict[str, Any], key: str, where: str, low: int = 0, high: int =
 
 def _float(header: dict[str, Any], key: str, where: str) -> float:
     value = header.get(key)
-    if type(value) not in (int, float) or value < 0:
+    # A bool is an int to isinstance, and no number here.
+    if isinstance(value, bool) or not isinstance(value, int | float) or value < 0:
         raise ChannelError(f"{where}: {key!r} must be a non-negative number, got {_show(value)}")
     return float(value)
 

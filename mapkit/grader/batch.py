@@ -200,7 +200,7 @@ def grade_class(
         out.mkdir(parents=True, exist_ok=True)
         for index, submission in enumerate(submissions):
             earlier = read_record(out / f"{file_name_for(submission.name)}.json")
-            recorded = [case.name for case in (*earlier.cases, *earlier.noise)] if earlier is not None else None
+            recorded = [case.name for case in earlier.all_cases] if earlier is not None else None
             if earlier is not None and earlier.key == keys[index] and recorded == names:
                 results[index] = earlier
     todo = [index for index in range(len(submissions)) if index not in results]

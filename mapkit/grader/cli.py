@@ -183,7 +183,7 @@ def _write_gradescope(path: Path | None, document: dict[str, object]) -> None:
 def _warn_if_exposed(results: list[SubmissionResult]) -> None:
     """Say so when hidden cases were graded, or refused, without a sandbox."""
     for result in results:
-        hidden = any(case.hidden for case in (*result.cases, *result.noise))
+        hidden = any(case.hidden for case in result.all_cases)
         if result.sandbox.get("mode") == SandboxMode.UNSANDBOXED.value and hidden:
             print(
                 "warning: no sandbox could run here: hidden cases were refused, or (with --unsandboxed) graded "
@@ -234,7 +234,7 @@ def _report(args: argparse.Namespace, results: list[SubmissionResult], selection
     if args.gradescope is not None:
         _write_gradescope(
             args.gradescope,
-            submission_results(results[0], sum(case.wall_s for case in (*results[0].cases, *results[0].noise))),
+            submission_results(results[0], sum(case.wall_s for case in results[0].all_cases)),
         )
     if args.feedback is not None:
         for result in results:

@@ -146,6 +146,11 @@ class SubmissionResult(NamedTuple):
     noise: tuple[NoiseCaseResult, ...] = ()  # the cases of the noise level, outside the total and the grade
 
     @property
+    def all_cases(self) -> tuple[CaseResult | NoiseCaseResult, ...]:
+        """The E/C cases, then those of the noise level."""
+        return (*self.cases, *self.noise)
+
+    @property
     def total(self) -> int:
         return sum(case.points for case in self.cases)
 

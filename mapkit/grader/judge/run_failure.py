@@ -68,7 +68,10 @@ def _located(text: str, run: SandboxRun, unanswered: str) -> str:
 
 def _scan_overrun_text(run: SandboxRun, lines: Sequence[int]) -> str:
     assert run.overrun is not None
-    first = f"stopped on {_scan_text(run.overrun.scan, lines)}{_where(run)}: {run.details}"
+    scan = run.overrun.scan
+    # A scan's own overrun names its scan; the watch leaves it out only for time outside the scans.
+    on = _scan_text(scan, lines) if scan is not None else "the run, outside its scans"
+    first = f"stopped on {on}{_where(run)}: {run.details}"
     reference_ms = config.REFERENCE_SECONDS_PER_SCAN * 1000
     note = (
         f"(the reference takes about {reference_ms:g} ms a scan. The course's grader limits only the whole case, "

@@ -29,6 +29,7 @@ import queue
 import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
 from types import TracebackType
 from typing import Generic, NamedTuple, TypeVar
 
@@ -45,7 +46,8 @@ class RunTask(NamedTuple):
     hidden: bool
 
 
-class _Ended(NamedTuple):
+@dataclass(frozen=True)
+class _Ended:
     index: int
     result: object
     error: BaseException | None

@@ -18,7 +18,8 @@ nothing.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, NamedTuple
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, NamedTuple, Protocol
 
 import numpy as np
 
@@ -28,7 +29,7 @@ from mapkit.core.scan_changes import ChangeRecorder, ScanChanges
 from mapkit.grader import config
 
 if TYPE_CHECKING:
-    from mapkit.core.expected import Expected
+    pass
 
 __all__ = [
     "Checks",
@@ -50,7 +51,8 @@ class Checks(NamedTuple):
     inflated: bool | None
 
 
-class MapDifference(NamedTuple):
+@dataclass(frozen=True)
+class MapDifference:
     """How a map differs from the expected one: the count, the first few cells and the count of each pair."""
 
     count: int
@@ -292,8 +294,25 @@ class ScanChecker:
         return _Pending(scan, rectangle, needed)
 
 
+class ExpectedMaps(Protocol):
+    """What ``score_maps`` reads of the reference's outputs: ``Expected``, or the Kattis answer's maps."""
+
+    @property
+    def e_map(self) -> np.ndarray: ...
+    @property
+    def c_map(self) -> np.ndarray: ...
+    @property
+    def inflated(self) -> np.ndarray: ...
+    @property
+    def touched_bounds(self) -> Sequence[Bounds | None]: ...
+
+
 def score_maps(
-    expected: Expected, final: np.ndarray, inflated: np.ndarray | None, updates: UpdateSummary, inflated_error: str = ""
+    expected: ExpectedMaps,
+    final: np.ndarray,
+    inflated: np.ndarray | None,
+    updates: UpdateSummary,
+    inflated_error: str = "",
 ) -> MapScore:
     """E and C points of a run that reached the end, with what failed."""
     occupied = final == OCCUPIED if final.shape == expected.c_map.shape else None

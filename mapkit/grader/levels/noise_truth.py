@@ -32,7 +32,7 @@ import numpy as np
 from mapkit.core.atomic_write import write_text_atomically
 from mapkit.core.cells import OCCUPIED, UNKNOWN
 from mapkit.core.expected import ExpectedError
-from mapkit.core.json_fields import finite_number, json_object
+from mapkit.core.json_fields import finite_number, json_object, whole_number
 from mapkit.core.render import read_map_png, write_map_png
 from mapkit.grader.levels.noise_score import NoiseScore
 
@@ -99,7 +99,14 @@ def _read_map(path: Path) -> np.ndarray:
 def _score(value: Any, where: str) -> NoiseScore:
     if not isinstance(value, dict) or set(value) != set(NoiseScore._fields):
         raise ExpectedError(f"{where}: expected an object with the keys {', '.join(NoiseScore._fields)}")
-    return NoiseScore(**{key: finite_number(number, f"{where}.{key}", ExpectedError) for key, number in value.items()})
+    # Counts of cells are whole numbers, the scores finite ones (the fields' annotations say which).
+    fields: dict[str, Any] = {
+        key: whole_number(number, f"{where}.{key}", ExpectedError)
+        if NoiseScore.__annotations__[key] == "int"
+        else finite_number(number, f"{where}.{key}", ExpectedError)
+        for key, number in value.items()
+    }
+    return NoiseScore(**fields)
 
 
 def read_noise_truth(directory: Path) -> NoiseTruth:

@@ -168,7 +168,7 @@ def _summary(result: SubmissionResult) -> str:
     hidden = sum(case.hidden for case in result.cases)
     if hidden:
         lines.append(f"{hidden} of the {len(result.cases)} cases are hidden: they are shown when grades are published.")
-    if any(case.verdict is Verdict.JE for case in (*result.cases, *result.noise)):
+    if any(case.verdict is Verdict.JE for case in result.all_cases):
         lines.append("The grader failed on some case (JE); the course staff will look into it and regrade.")
     if result.sandbox.get("mode"):
         lines.append(f"Sandbox: {result.sandbox['mode']}.")
@@ -187,7 +187,7 @@ def visible_execution_time(result: SubmissionResult, execution_time_s: float) ->
     >>> visible_execution_time(SubmissionResult.of_cases("a", "a.py", "", [seen, hidden], {}), 45.0)
     3.0
     """
-    runs = [*result.cases, *result.noise]
+    runs = result.all_cases
     if not any(case.hidden for case in runs):
         return execution_time_s
     return sum(case.wall_s for case in runs if not case.hidden)
