@@ -155,9 +155,11 @@ def workspace(folder: Path, cases: bool = True) -> Path:
     """
     installed = VENV / ".installed"
     assert installed.is_file(), f"run the tests from make's virtual environment: {installed} is missing (make setup)"
-    assert installed.stat().st_mtime >= (REPO / "pyproject.toml").stat().st_mtime, "pyproject.toml changed: make setup"
+    for source in ("pyproject.toml", "constraints.txt"):
+        assert installed.stat().st_mtime >= (REPO / source).stat().st_mtime, f"{source} changed: make setup"
     (folder / ".venv").symlink_to(VENV, target_is_directory=True)
-    for name in ("Makefile", "pyproject.toml", "mapping_assignment", "scripts", *(["testcases"] if cases else [])):
+    linked = ("Makefile", "pyproject.toml", "constraints.txt", "mapping_assignment", "scripts")
+    for name in (*linked, *(["testcases"] if cases else [])):
         (folder / name).symlink_to(REPO / name)
     if not cases:
         (folder / "testcases").mkdir()
