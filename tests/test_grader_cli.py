@@ -20,7 +20,7 @@ from mapkit.grader import config
 from mapkit.grader.cli import main
 from mapkit.grader.staff import staff_tools
 
-CASE_KEYS = {"name", "hidden", "verdict", "e", "c", "points", "max_points", "checks", "time_s", "wall_s", "message"}
+CASE_KEYS = {"name", "hidden", "verdict", "e", "c", "points", "max_points", "checks", "cpu_s", "wall_s", "message"}
 LIMITS = ["--cpu-limit", "5", "--wall-limit", "10", "--jobs", "2"]
 FULL = config.POINTS_PER_CASE  # one case's every point
 E_ONLY = config.E_POINTS  # one case's E points, without the C point

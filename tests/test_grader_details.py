@@ -87,7 +87,7 @@ def test_record_keeps_the_flat_details_and_adds_them_by_check_and_cpu_s(tmp_path
         "updates": [],
         "inflated": ["inflated map: the map is 0x4 cells, not the expected size"],
     }
-    assert case_record["time_s"] == case_record["cpu_s"] == 0.25
+    assert case_record["cpu_s"] == 0.25 and "time_s" not in case_record
     write_json(tmp_path / "alice.json", [result])
     again = read_record(tmp_path / "alice.json")
     assert again is not None and again.reused

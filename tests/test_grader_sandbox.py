@@ -18,7 +18,6 @@ from grader_cases import GOLDEN, TEST_LIMITS, small_records, wait_until_the_run_
 
 from conftest import REPO
 from mapkit.core.verdict import Verdict
-from mapkit.grader.batch import secret_paths_for
 from mapkit.grader.judge.grading import GradeSettings, grade_case
 from mapkit.grader.judge.results import CaseResult
 from mapkit.grader.judge.submissions import find_submissions
@@ -51,7 +50,7 @@ def grade(cases: list[GradingCase]) -> Callable[[Path], CaseResult]:
     def run(path: Path) -> CaseResult:
         if path not in graded:
             [submission] = find_submissions([path])
-            settings = GradeSettings(TEST_LIMITS, False, secret_paths_for([submission], cases))
+            settings = GradeSettings(TEST_LIMITS, False)
             graded[path] = grade_case(submission, cases[0], settings)
         return graded[path]
 
@@ -144,7 +143,7 @@ def test_a_runaway_scan_is_stopped_at_its_own_limit_naming_the_students_line(
 ) -> None:
     (tmp_path / "mapping.py").write_text(RUNAWAY, encoding="utf-8")
     [submission] = find_submissions([tmp_path / "mapping.py"])
-    result = grade_case(submission, cases[0], GradeSettings(SCAN_LIMITS, False, secret_paths_for([submission], cases)))
+    result = grade_case(submission, cases[0], GradeSettings(SCAN_LIMITS, False))
     assert result.verdict is Verdict.TLE and result.points == 0, result.message
     first, *rest = result.message.splitlines()
     assert first.startswith(f"stopped on scan 1 (log line 2) in walk ({tmp_path}/mapping.py, line 1")
@@ -163,7 +162,7 @@ def test_exit_at_import_says_where(grade: Callable[[Path], CaseResult]) -> None:
 
 def test_hidden_case_shows_verdict_only(cases: list[GradingCase]) -> None:
     [submission] = find_submissions([GOLDEN / "run_time_error" / "raises_in_init.py"])
-    result = grade_case(submission, cases[1], GradeSettings(TEST_LIMITS, False, secret_paths_for([submission], cases)))
+    result = grade_case(submission, cases[1], GradeSettings(TEST_LIMITS, False))
     assert result.hidden and result.verdict is Verdict.RTE
     assert "broken on purpose" not in result.message and result.details == () and result.output == ""
 

@@ -147,7 +147,7 @@ def test_a_class_at_two_jobs_never_runs_a_hidden_case_beside_a_visible_one_of_th
 
     monkeypatch.setattr(batch, "grade_case", recorded)
     submissions = find_submissions([two_class])
-    settings = GradeSettings(TEST_LIMITS, False, (), SandboxMode.UNSANDBOXED, unsandboxed_hidden=True)
+    settings = GradeSettings(TEST_LIMITS, False, SandboxMode.UNSANDBOXED, unsandboxed_hidden=True)
     graded = grade_class(submissions, cases, settings, 2, hidden_alone=hidden_alone)
     assert [result.total for result in graded] == [44, 44]
     assert len(recorder.intervals) == 8

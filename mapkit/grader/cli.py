@@ -295,7 +295,7 @@ def _grade(args: argparse.Namespace, staff: StaffTools | None) -> int:
         _write_gradescope(args.gradescope, failure_results("grader", f"The grader could not start: {error}"))
         return 2
     replays = args.feedback is not None
-    settings = GradeSettings(limits, args.reveal_hidden, secrets, mode, args.unsandboxed, replays)
+    settings = GradeSettings(limits, args.reveal_hidden, mode, args.unsandboxed, replays)
     results = grade_class(submissions, cases, settings, args.jobs, args.out, hidden_alone=args.hidden_alone)
     _report(args, results, case_selection(args, cases))
     return 0

@@ -145,9 +145,9 @@ OUTPUT_LINE_CHARS = 240
 # --- limits of one run of a submission on one case --------------------------
 
 # CPU seconds: CPU_FACTOR times what the readable reference needs, never
-# less than CPU_FLOOR_S. The reference takes about 12 ms a scan on the
-# course's maps (7 s for a 600-scan stage on a 2020 laptop core), so a
-# 600-scan case allows 90 s.
+# less than CPU_FLOOR_S. REFERENCE_SECONDS_PER_SCAN is what the readable
+# reference takes a scan on the course's maps, with a margin over what
+# bench/results.md measures, so a 600-scan case allows 90 s.
 REFERENCE_SECONDS_PER_SCAN = 0.015
 CPU_FACTOR = 10.0
 CPU_FLOOR_S = 10.0

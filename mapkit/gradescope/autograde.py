@@ -198,7 +198,7 @@ def grade_submission(
     print(f"sandbox: {choice.mode.value}" + (f" ({choice.note})" if choice.note else ""))
     if choice.mode is SandboxMode.DEDICATED_UID:
         refuse_readable_secrets(secrets)  # a SandboxError: the grader cannot run safely, a visible failure
-    settings = GradeSettings(Limits(), secret_paths=secrets, sandbox=choice.mode)
+    settings = GradeSettings(Limits(), sandbox=choice.mode)
     workers = min(jobs if jobs is not None else available_cores(), len(cases))
     print(f"grading {submission.path} on {len(cases)} cases, {workers} at a time, within {time_budget_s:g} s")
     [result] = grade_class([submission], cases, settings, workers, budget_s=time_budget_s)

@@ -1,6 +1,6 @@
 """The one list of what no build may ship, and the solutions a leak check looks for.
 
-``mapkit/reference/`` holds every solution; ``scripts/`` regenerates expected
+``mapkit/reference/`` holds the course's solutions; ``scripts/`` regenerates expected
 outputs from one; ``tests/`` and ``bench/`` are the staff's. Hidden cases
 are not here: the autograder and the Kattis package must carry them to
 grade, so each build says for itself whether it ships them

@@ -115,7 +115,7 @@ def _settings(mode: SandboxMode, submissions_folder: Path, case_paths: Sequence[
     secrets = secret_paths_for([], [], [submissions_folder, *case_paths])
     if mode is SandboxMode.DEDICATED_UID:
         refuse_readable_secrets(secrets)
-    return GradeSettings(limits, True, secrets, mode, unsandboxed_hidden=True, replays=False)
+    return GradeSettings(limits, True, mode, unsandboxed_hidden=True, replays=False)
 
 
 def run_matrix(

@@ -26,7 +26,6 @@ REFUSED_HIDDEN = (
 class GradeSettings(NamedTuple):
     limits: Limits = Limits()
     reveal_hidden: bool = config.REVEAL_HIDDEN_DETAILS
-    secret_paths: tuple[str, ...] = ()  # what a dedicated-uid run must be unable to read (checked before grading)
     sandbox: SandboxMode | None = None  # None: the strongest mode that works here (``sandbox_mode``)
     unsandboxed_hidden: bool = False  # grade hidden cases even without a sandbox (--unsandboxed)
     replays: bool = False  # keep each failed public case's run for its replay page (--feedback)

@@ -59,7 +59,6 @@ def _case_record(case: CaseResult) -> dict[str, Any]:
         "points": case.points,
         "max_points": case.max_points,
         "checks": case.checks._asdict(),
-        "time_s": case.cpu_s,  # for readers older than cpu_s
         "cpu_s": case.cpu_s,
         "wall_s": case.wall_s,
         "message": case.message,
