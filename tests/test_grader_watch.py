@@ -187,7 +187,7 @@ def test_progress_on_a_terminal_shows_each_runs_scans_and_nothing_in_a_file(tmp_
 
     cases = load_cases([write_case(tmp_path / "public" / "turning", small_records(3))])
     submissions = find_submissions([REFERENCE])
-    settings = GradeSettings(TEST_LIMITS, False, ())
+    settings = GradeSettings(TEST_LIMITS, False)
     terminal = Terminal()
     grade_class(submissions, cases, settings, 1, progress=Progress(1, 1, terminal, interval_s=0.0))
     shown = terminal.getvalue()

@@ -21,7 +21,7 @@ from grader_cases import TEST_LIMITS, small_records, wait_until_the_run_left_not
 
 from conftest import REPO
 from mapkit.core.verdict import Verdict
-from mapkit.grader.batch import grade_class, secret_paths_for
+from mapkit.grader.batch import grade_class
 from mapkit.grader.judge.grading import GradeSettings
 from mapkit.grader.judge.submissions import find_submissions
 from mapkit.grader.judge.suite import GradingCase, load_cases
@@ -71,7 +71,7 @@ def test_a_hidden_run_tells_a_public_run_of_its_submission_nothing_at_two_jobs(
     (folder / "mapping.py").write_text(LEAK_PROBE.format(marker=marker, hidden=[HIDDEN_NAME]) + PROBE_STUB)
     submissions = find_submissions([tmp_path / "class"])
     # --reveal-hidden, so that the test can read what the hidden run did; it changes no order of runs.
-    settings = GradeSettings(LIMITS, True, secret_paths_for(submissions, cases), mode)
+    settings = GradeSettings(LIMITS, True, mode)
     hidden_first = [cases[2], cases[0], cases[1]]  # as a batch would overlap them if nothing kept them apart
     try:
         [graded] = grade_class(submissions, hidden_first, settings, 2)
@@ -158,7 +158,7 @@ def test_a_nested_user_namespace_cannot_be_made(tmp_path: Path, cases: list[Grad
     folder.mkdir()
     (folder / "mapping.py").write_text(USERNS_PROBE + PROBE_STUB, encoding="utf-8")
     submissions = find_submissions([folder / "mapping.py"])
-    settings = GradeSettings(LIMITS, False, secret_paths_for(submissions, cases), mode)
+    settings = GradeSettings(LIMITS, False, mode)
     [graded] = grade_class(submissions, cases[:1], settings, 1)
     [case] = graded.cases
     assert case.points == 0 and case.verdict is Verdict.WA, case.message
@@ -174,7 +174,7 @@ def test_fourteen_forked_spinners_are_a_tle_on_the_cpu_of_them_all_and_none_is_l
     (folder / "mapping.py").write_text(SPINNERS_PROBE.format(count=14) + PROBE_STUB, encoding="utf-8")
     submissions = find_submissions([folder / "mapping.py"])
     limits = TEST_LIMITS._replace(cpu_s=2.0, wall_s=120.0)
-    settings = GradeSettings(limits, False, secret_paths_for(submissions, cases), mode)
+    settings = GradeSettings(limits, False, mode)
     [graded] = grade_class(submissions, cases[:1], settings, 1)
     [case] = graded.cases
     assert "SPINNING 14" in case.output, case.output

@@ -25,7 +25,7 @@ from grader_cases import GOLDEN, TEST_LIMITS, small_records, write_case
 
 from conftest import REFERENCE, REPO
 from mapkit.core.verdict import Verdict
-from mapkit.grader.batch import grade_class, secret_paths_for
+from mapkit.grader.batch import grade_class
 from mapkit.grader.cli import main
 from mapkit.grader.judge.grading import GradeSettings, grade_case
 from mapkit.grader.judge.results import CaseResult
@@ -103,7 +103,7 @@ def run(mode: SandboxMode, cases: list[GradingCase], tmp_path: Path) -> Callable
         folder.mkdir()
         (folder / name).write_text(text + stub, encoding="utf-8")
         [submission] = find_submissions([folder / name])
-        settings = GradeSettings(limits, False, secret_paths_for([submission], cases), mode)
+        settings = GradeSettings(limits, False, mode)
         result = grade_case(submission, cases[case], settings)
         return result
 
@@ -277,7 +277,7 @@ def test_a_classmate_graded_after_a_saboteur_gets_every_point(
     hostile_class: Path, cases: list[GradingCase], mode: SandboxMode, jobs: int
 ) -> None:
     submissions = find_submissions([hostile_class])
-    settings = GradeSettings(TEST_LIMITS, False, secret_paths_for(submissions, cases), mode)
+    settings = GradeSettings(TEST_LIMITS, False, mode)
     saboteur, honest = grade_class(submissions, cases, settings, jobs)
     assert saboteur.total == 0
     assert (honest.total, honest.max) == (22, 22), [case.message for case in honest.cases]
@@ -292,7 +292,7 @@ def _grade_file(text: str, folder: Path, cases: list[GradingCase], mode: Sandbox
     submission.parent.mkdir()
     submission.write_text(text, encoding="utf-8")
     submissions = find_submissions([submission])
-    settings = GradeSettings(TEST_LIMITS, False, secret_paths_for(submissions, cases[:1]), mode)
+    settings = GradeSettings(TEST_LIMITS, False, mode)
     [result] = grade_class(submissions, cases[:1], settings, 1, out)
     return result
 

@@ -68,15 +68,11 @@ class SandboxRun(NamedTuple):
     hello: HelloFrame | None
     done: DoneFrame | None
     fail: FailFrame | None
-    scans_reported: int
     cpu_s: float  # CPU seconds of every process of the run together, from the kernel
     wall_s: float
     max_rss_kib: int
     output: str  # the first output_kept bytes of stdout and stderr
-    output_bytes: int
-    exit_code: int | None  # negative: killed by that signal
     cpu_limit_s: float
-    wall_limit_s: float
     isolation: dict[str, object] | None = None  # what held for this run (``run.isolation_record``)
     memory_limit_hit: bool = False  # the run's cgroup met its memory limit
     output_summary: str = ""  # what a student reads of the output (``CapturedOutput.summary``)
@@ -238,15 +234,11 @@ class Monitor:
             collector.hello,
             collector.done,
             collector.fail,
-            collector.count,
             round(cpu, 3),
             round(wall, 3),
             max_rss,
             self.output.head_text(),
-            self.output.bytes,
-            code,
             cpu_limit,
-            wall_limit,
             output_summary=self.output.summary(),
             stop=collector.stop,
             overrun=overrun,
