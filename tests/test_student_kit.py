@@ -78,8 +78,8 @@ MAPPING_ASSIGNMENT = [
 ]
 KIT_LIBRARY = [
     "__init__.py",
-    *(f"core/{name}.py" for name in "__init__ atomic_write case cells course_log expected protocol render".split()),
-    *(f"core/{name}.py" for name in "json_fields run_facts safe_text scan_changes verdict".split()),
+    *(f"core/{name}.py" for name in "__init__ atomic_write case cells course_log errors expected".split()),
+    *(f"core/{name}.py" for name in "json_fields protocol render run_facts safe_text scan_changes verdict".split()),
     *(f"grader/{name}.py" for name in "__init__ __main__ batch cli config course_cases staff".split()),
     *(
         f"grader/sandbox/{name}.py"

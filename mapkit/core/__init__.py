@@ -9,6 +9,7 @@ __all__ = [
     "case",
     "cells",
     "course_log",
+    "errors",
     "expected",
     "json_fields",
     "protocol",

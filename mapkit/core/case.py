@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 from mapkit.core.course_log import ScanRecord, parse_log
+from mapkit.core.errors import CoreError
 from mapkit.core.json_fields import finite_number, json_object, whole_number
 
 __all__ = [
@@ -59,7 +60,7 @@ class MapParams(NamedTuple):
 COURSE_PARAMS = MapParams("odom", 0.025, 300, 300, -3.75, -3.75, 0.0, 5)
 
 
-class CaseError(ValueError):
+class CaseError(CoreError):
     """A case cannot be loaded; the message names the file and what to fix."""
 
 

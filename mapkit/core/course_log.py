@@ -27,6 +27,7 @@ from typing import NamedTuple
 import numpy as np
 
 from mapkit.core.atomic_write import write_text_atomically
+from mapkit.core.errors import CoreError
 
 __all__ = [
     "ODOM_FIELDS",
@@ -42,7 +43,7 @@ __all__ = [
 ]
 
 
-class LogFormatError(ValueError):
+class LogFormatError(CoreError):
     """A line of a course log is not in the course's format.
 
     The message starts ``file:line:`` and names the field that is wrong.

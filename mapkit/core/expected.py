@@ -33,6 +33,7 @@ import numpy as np
 
 from mapkit.core.atomic_write import write_text_atomically
 from mapkit.core.cells import CELL_VALUES, Bounds
+from mapkit.core.errors import CoreError
 from mapkit.core.json_fields import cell_box, exact_keys, is_whole_number, json_object
 from mapkit.core.render import read_map_png, write_map_png
 from mapkit.core.scan_changes import CHANGES_NAME, ChangesError, ReferenceChanges, read_changes, write_changes
@@ -58,7 +59,7 @@ BOUNDS_NAME = "touched_bounds.json"
 BOUNDS_FORMAT = 1
 
 
-class ExpectedError(ValueError):
+class ExpectedError(CoreError):
     """Expected outputs are missing or malformed; the message names the file and what to do."""
 
 

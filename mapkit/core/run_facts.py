@@ -61,6 +61,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from mapkit.core.errors import CoreError
+
 __all__ = [
     "FIRST_SCAN_PHASE",
     "MAX_DEPTH",
@@ -99,7 +101,7 @@ _MAX_STACK_TEXT = 400  # characters of a stop report's file name, function or li
 _INDEX = np.dtype("<i4")
 
 
-class ChannelError(ValueError):
+class ChannelError(CoreError):
     """A run's report does not follow the wire format; the message says where."""
 
 

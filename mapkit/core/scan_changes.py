@@ -46,6 +46,7 @@ import numpy as np
 
 from mapkit.core.atomic_write import write_text_atomically
 from mapkit.core.cells import Bounds
+from mapkit.core.errors import CoreError
 from mapkit.core.json_fields import cell_box, exact_keys, is_whole_number, json_object, whole_number
 
 __all__ = [
@@ -69,7 +70,7 @@ _ZLIB_LEVEL = 9
 _MAX_VARINT_BYTES = 5  # 35 bits: more than any flat index of a map that can be drawn
 
 
-class ChangesError(ValueError):
+class ChangesError(CoreError):
     """A changes file is missing or malformed; the message names the file and the field."""
 
 
