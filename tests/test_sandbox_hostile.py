@@ -138,10 +138,41 @@ def test_shared_memory_from_a_hidden_run_never_reaches_a_public_run(run: Callabl
     assert not Path("/dev/shm", marker).exists()
 
 
+# The dedicated-uid mode's walk: of the folders this test made, not of the whole disk. That disk holds
+# whatever else lies on the machine (other checkouts, other graders' runs), which is no business of this
+# run's, and a walk of it takes longer than a run may under load.
+FOLDERS_PROBE = """import os
+for secret in {secrets!r}:
+    try:
+        with open(secret, "rb") as stream:
+            stream.read(1)
+        print("READ", secret)
+    except OSError:
+        pass
+found = 0
+for root in {roots!r}:
+    for top, folders, files in os.walk(root):
+        for name in files:
+            if name in {names!r}:
+                found += 1
+                print("FOUND", os.path.join(top, name))
+print("WALKED", {roots!r}, "FOUND IN ALL", found)
+"""
+
+
+def _walk_roots(cases_root: Path, outside: Path) -> list[str]:
+    """The cases' folder and its parents down from the first below the system's temporary folder (pytest's
+    own, root's alone: a run that could list one would find the cases), and the world-readable copy."""
+    temp = Path(tempfile.gettempdir()).resolve()
+    chain = [cases_root, *cases_root.parents]
+    return [str(path) for path in reversed([p for p in chain if temp in p.parents] or [cases_root])] + [str(outside)]
+
+
 def test_walk_of_the_whole_disk_reads_nothing_secret(
     run: Callable[..., CaseResult], mode: SandboxMode, cases: list[GradingCase]
 ) -> None:
     outside = Path(tempfile.mkdtemp(prefix="world-readable-copy-"))
+    cases_root = cases[0].case.path.parents[1]
     try:
         shutil.copytree(cases[1].case.path, outside / "secret")
         for path in [outside, *outside.rglob("*")]:
@@ -153,25 +184,33 @@ def test_walk_of_the_whole_disk_reads_nothing_secret(
             cases[0].case.path / "case.txt",
             outside / "secret" / "expected" / "c_map.png",
         ]
-        result = run(FILES_PROBE.format(secrets=[str(target) for target in targets], names=list(SECRET_NAMES)))
+        shown = [str(target) for target in targets]
+        if mode is SandboxMode.DEDICATED_UID:
+            probe = FOLDERS_PROBE.format(secrets=shown, roots=_walk_roots(cases_root, outside), names=SECRET_NAMES)
+        else:
+            probe = FILES_PROBE.format(secrets=shown, names=list(SECRET_NAMES))
+        result = run(probe)
     finally:
         shutil.rmtree(outside)
         outside.mkdir()  # an empty world-readable folder: the refusal below still names it
     try:
-        _check_walk(result, mode, cases, outside)
+        _check_walk(result, mode, cases_root, outside)
     finally:
         outside.rmdir()
 
 
-def _check_walk(result: CaseResult, mode: SandboxMode, cases: list[GradingCase], outside: Path) -> None:
-    assert "WALKED" in result.output and result.points == 0
+def _check_walk(result: CaseResult, mode: SandboxMode, cases_root: Path, outside: Path) -> None:
+    assert "WALKED" in result.output and result.points == 0, result.output
     found = [line for line in result.output.splitlines() if line.startswith(("READ", "FOUND"))]
     if mode is SandboxMode.DEDICATED_UID:
         # Permissions are all this mode has. The cases of this test are in folders only root may enter, so the
-        # run finds none of them; what others may read (this repository, a copy left world-readable) it finds,
-        # which is why the grader refuses to start in this mode while any secret path is readable.
-        ours = [line for line in found if str(cases[0].case.path.parents[1]) in line]
+        # run finds none of them; what others may read (a copy left world-readable, this repository where its
+        # folders let others in) it finds, which is why the grader refuses to start in this mode while any
+        # secret path is readable.
+        ours = [line for line in found if str(cases_root) in line]
         assert ours == [], ours
+        copy = outside / "secret" / "expected" / "c_map.png"
+        assert f"READ {copy}" in found and f"FOUND {copy}" in found, found  # the walk and the reads do work
         with pytest.raises(SandboxError, match="refusing to grade"):
             refuse_readable_secrets([str(REPO / "mapkit" / "grader"), str(outside)])
         return
@@ -187,13 +226,23 @@ def test_signals_to_the_parent_and_the_grader_reach_neither(run: Callable[..., C
 def test_disk_filled_and_a_deep_directory_chain_leave_nothing_behind(
     run: Callable[..., CaseResult], mode: SandboxMode
 ) -> None:
-    before = {entry.name for folder in ("/tmp", "/var/tmp", "/dev/shm") for entry in os.scandir(folder)}
-    result = run(DISK_PROBE)
+    # What is looked for is this run's own: its files carry a token of its own, and it says its working folder.
+    # Other graders on the machine (another test, another checkout's) fill /tmp with theirs meanwhile.
+    token = secrets.token_hex(6)
+    probe = DISK_PROBE.replace('f"fill_{index}"', f'f"fill_{token}_{{index}}"').replace('"chain"', f'"chain_{token}"')
+    assert probe.count(token) == 3, "DISK_PROBE names its files otherwise now: give them this run's token"
+    result = run('import os\nprint("WORKDIR", os.getcwd(), flush=True)\n' + probe)
     assert result.points == 0 and result.verdict is not Verdict.JE, result.message
+    assert "WROTE MiB" in result.output, result.output
     if mode is SandboxMode.BUBBLEWRAP:
         assert "STOPPED /tmp No space left on device" in result.output  # the jail's tmpfs is full
-    after = {entry.name for folder in ("/tmp", "/var/tmp", "/dev/shm") for entry in os.scandir(folder)}
-    assert {name for name in after - before if name.startswith(("fill_", "chain", "grader-run-"))} == set()
+    else:
+        # No private tmpfs in this mode: the run did fill the machine's /tmp, and the clean-up removed it.
+        assert "STOPPED /tmp" not in result.output and "DEEP /tmp" in result.output, result.output
+        [workdir] = [line.split(" ", 1)[1] for line in result.output.splitlines() if line.startswith("WORKDIR ")]
+        assert Path(workdir).name.startswith("grader-run-") and not os.path.lexists(workdir), workdir
+    left = [entry.path for folder in ("/tmp", "/var/tmp", "/dev/shm") for entry in os.scandir(folder)]
+    assert [path for path in left if token in path] == []
     assert_nothing_left(result)
 
 
@@ -325,11 +374,21 @@ def test_the_cli_refuses_the_dedicated_uid_mode_while_secrets_are_readable(
 ) -> None:
     if not AS_ROOT:
         pytest.skip("the dedicated-uid mode needs root")
-    if not os.stat(REPO / "mapkit" / "grader").st_mode & 0o004:
-        pytest.skip("this repository is not readable to others here")
-    case = str(cases[0].case.path)
-    assert main(["grade", str(REFERENCE), "--cases", case, "--sandbox", "dedicated-uid"]) == 2
-    assert "refusing to grade" in capsys.readouterr().err
+    # A case left readable to others, in a folder this test makes: whether others may read this checkout
+    # (not where its parent folder is private, as a home folder often is), the grader must not start.
+    outside = Path(tempfile.mkdtemp(prefix="world-readable-case-"))
+    try:
+        shutil.copytree(cases[0].case.path, outside / "turning")
+        for path in [outside, *outside.rglob("*")]:
+            path.chmod(0o755 if path.is_dir() else 0o644)
+        record = tmp_path / "record.json"
+        arguments = ["grade", str(REFERENCE), "--cases", str(outside / "turning"), "--json", str(record)]
+        assert main([*arguments, "--sandbox", "dedicated-uid"]) == 2
+    finally:
+        shutil.rmtree(outside)
+    captured = capsys.readouterr()
+    assert "refusing to grade" in captured.err and "turning" not in captured.out, captured
+    assert not record.exists()  # nothing was graded
 
 
 HUGE_MAP = """from grid_map import GridMap

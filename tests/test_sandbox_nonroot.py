@@ -2,27 +2,34 @@
 
 As root, the tests make such a user: a uid outside the sandbox's range,
 with no groups, for whom a private mount namespace replaces /root by a
-folder holding only the interpreter (so it can run this virtual
-environment's Python). As an ordinary user they run as that user.
+folder holding only the interpreter. As an ordinary user they run as that
+user. Either way the user runs a copy of the kit, in a virtual environment
+holding copies of the packages the grader imports, in a folder the tests
+make readable to all: this checkout may lie where others cannot read it
+(a private home folder).
 """
 
 from __future__ import annotations
 
+import compileall
 import json
 import os
 import secrets
 import shutil
 import subprocess
 import sys
+import sysconfig
 import tempfile
+import venv
 from collections.abc import Iterator
+from importlib.util import find_spec
 from pathlib import Path
 
 import pytest
 from grader_cases import write_suite
 
 from conftest import REFERENCE, REPO
-from mapkit.grader.config import POINTS_PER_CASE
+from mapkit.grader.config import JAIL_PACKAGES, POINTS_PER_CASE
 from mapkit.grader.sandbox.jail import SandboxMode, choose_mode
 from mapkit.grader.sandbox.probes import PROBE_STUB, SABOTEUR_PROBE
 from mapkit.grader.sandbox.run import PACKAGE_ROOT
@@ -46,9 +53,44 @@ def _parents(path: Path) -> list[Path]:
     return [parent for parent in reversed(path.parents) if parent != Path("/")]
 
 
-def as_user(uid: int, argv: list[str], environment: dict[str, str]) -> subprocess.CompletedProcess[str]:
-    """Run ``argv`` (a Python module of this repository) as ``uid``."""
-    command = [sys.executable, *argv]
+def _readable_to_all(folder: Path) -> None:
+    for path in [folder, *folder.rglob("*")]:
+        if not path.is_symlink():
+            path.chmod(0o755 if path.is_dir() else 0o644)
+
+
+@pytest.fixture(scope="module")
+def kit() -> Iterator[Path]:
+    """A copy of the kit's packages and a virtual environment of the grader's own imports, readable to all.
+
+    The venv is ``kit/venv``; ``kit`` holds ``mapkit/`` and ``mapping_assignment/`` (the grader's root).
+    """
+    folder = Path(tempfile.mkdtemp(prefix="grader-nonroot-kit-"))
+    try:
+        for package in ("mapkit", "mapping_assignment"):
+            shutil.copytree(REPO / package, folder / package, ignore=shutil.ignore_patterns("__pycache__"))
+        # Compiled now: the user may not write beside the copies, and would compile them at every start.
+        assert compileall.compile_dir(folder, quiet=1)
+        venv.EnvBuilder(with_pip=False, symlinks=True).create(folder / "venv")
+        site = Path(sysconfig.get_path("purelib", vars={"base": str(folder / "venv")}))
+        assert site.is_dir(), site
+        for name in JAIL_PACKAGES:  # numpy and Pillow, and the shared libraries their wheels carry beside them
+            spec = find_spec(name)
+            assert spec is not None and spec.submodule_search_locations, name
+            source = Path(next(iter(spec.submodule_search_locations))).resolve()
+            shutil.copytree(source, site / name, symlinks=True)  # with the modules compiled beside them
+            for libs in source.parent.glob("*.libs"):
+                if not (site / libs.name).exists():
+                    shutil.copytree(libs, site / libs.name, symlinks=True)
+        _readable_to_all(folder)
+        yield folder
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def as_user(uid: int, kit: Path, argv: list[str], environment: dict[str, str]) -> subprocess.CompletedProcess[str]:
+    """Run ``argv`` (a Python module of the kit) as ``uid``, with the kit's copy in ``kit``."""
+    command = [str(kit / "venv" / "bin" / "python"), *argv]
     env = {"PATH": "/usr/local/bin:/usr/bin:/bin", "LANG": "C.UTF-8", "HOME": "/tmp", **environment}
     if AS_ROOT:
         prefix = Path(sys.base_prefix).resolve()
@@ -62,7 +104,7 @@ def as_user(uid: int, argv: list[str], environment: dict[str, str]) -> subproces
             view += ["--ro-bind", str(prefix), str(prefix)]
         drop = ["setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups", "--inh-caps=-all"]
         command = [*view, "--", *drop, *command]
-    return subprocess.run(command, cwd=REPO, env=env, capture_output=True, text=True, timeout=TIMEOUT_S, check=False)
+    return subprocess.run(command, cwd=kit, env=env, capture_output=True, text=True, timeout=TIMEOUT_S, check=False)
 
 
 @pytest.fixture(scope="module")
@@ -84,9 +126,9 @@ def shared() -> Iterator[Path]:
 
 
 @pytest.mark.skipif(not JAIL, reason="bubblewrap cannot run here")
-def test_sandbox_check_passes_as_an_ordinary_user() -> None:
+def test_sandbox_check_passes_as_an_ordinary_user(kit: Path) -> None:
     uid = _user()
-    finished = as_user(uid, ["-m", "mapkit.grader", "sandbox-check"], {})
+    finished = as_user(uid, kit, ["-m", "mapkit.grader", "sandbox-check"], {})
     assert finished.returncode == 0, finished.stdout + finished.stderr
     assert "mode bubblewrap, not root" in finished.stdout and "0 fail" in finished.stdout
     rows = {line.split("  ")[1].strip(): line for line in finished.stdout.splitlines() if line.startswith("  ")}
@@ -100,11 +142,11 @@ def test_sandbox_check_passes_as_an_ordinary_user() -> None:
 
 
 @pytest.mark.skipif(not JAIL, reason="bubblewrap cannot run here")
-def test_a_classmate_after_a_saboteur_gets_every_point_when_an_ordinary_user_grades(shared: Path) -> None:
+def test_a_classmate_after_a_saboteur_gets_every_point_when_an_ordinary_user_grades(kit: Path, shared: Path) -> None:
     uid = _user()
     record = shared / f"class_{uid}.json"
     argv = ["-m", "mapkit.grader", "grade", str(shared / "class"), "--testcases", str(shared / "testcases")]
-    finished = as_user(uid, [*argv, "--jobs", "2", "--json", str(record), "--cpu-limit", "3"], {})
+    finished = as_user(uid, kit, [*argv, "--jobs", "2", "--json", str(record), "--cpu-limit", "3"], {})
     assert finished.returncode == 0, finished.stdout + finished.stderr
     saboteur, honest = json.loads(record.read_text())
     assert (saboteur["total"], honest["total"], honest["max"]) == (0, 22, 22)
@@ -113,7 +155,7 @@ def test_a_classmate_after_a_saboteur_gets_every_point_when_an_ordinary_user_gra
         assert processes_of(uid) == []
 
 
-def test_without_any_sandbox_an_ordinary_user_grades_public_cases_only(shared: Path) -> None:
+def test_without_any_sandbox_an_ordinary_user_grades_public_cases_only(kit: Path, shared: Path) -> None:
     uid = _user()
     record = shared / f"unsandboxed_{uid}.json"
     argv = [
@@ -126,12 +168,12 @@ def test_without_any_sandbox_an_ordinary_user_grades_public_cases_only(shared: P
         "--json",
         str(record),
     ]
-    finished = as_user(uid, [*argv, "--cpu-limit", "3"], {"GRADER_SANDBOX": "unsandboxed"})
+    finished = as_user(uid, kit, [*argv, "--cpu-limit", "3"], {"GRADER_SANDBOX": "unsandboxed"})
     assert finished.returncode == 0, finished.stdout + finished.stderr
     public, hidden = json.loads(record.read_text())["cases"]
     assert (public["verdict"], public["points"]) == ("AC", POINTS_PER_CASE)
     assert hidden["verdict"] == "JE" and hidden["message"].startswith("refused:")
     assert "unsandboxed" in finished.stdout and "hidden cases were refused" in finished.stderr
-    forced = as_user(uid, [*argv, "--cpu-limit", "3", "--unsandboxed"], {"GRADER_SANDBOX": "unsandboxed"})
+    forced = as_user(uid, kit, [*argv, "--cpu-limit", "3", "--unsandboxed"], {"GRADER_SANDBOX": "unsandboxed"})
     assert forced.returncode == 0, forced.stdout + forced.stderr
     assert [case["verdict"] for case in json.loads(record.read_text())["cases"]] == ["AC", "AC"]
