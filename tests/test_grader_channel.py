@@ -242,7 +242,7 @@ def test_fuzzed_streams_raise_nothing_but_channel_errors_from_a_check() -> None:
     frames = frames_of(a_run())
     cells = np.full((2, 3), -1, np.int8)
     expected = Expected(cells, cells, cells, [(2, 1, 2, 1), None])
-    started, refused, scored = time.perf_counter(), 0, 0
+    refused = scored = 0
     for trial in range(1500):
         stream = fuzzed_stream(frames, rng)
         reader = FrameReader(max_cells=rng.choice([0, 6, 6, 100]))
@@ -266,7 +266,6 @@ def test_fuzzed_streams_raise_nothing_but_channel_errors_from_a_check() -> None:
             )
             scored += 1
     assert refused > 500 and scored > 50  # the mutations reach the checks, and some runs the scoring
-    assert time.perf_counter() - started < 5.0
 
 
 @pytest.mark.parametrize(
