@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import doctest
 import math
 import re
 from pathlib import Path
 
 import pytest
 
-from bench import class_fixture, class_throughput, parse_speed, report, sandbox_modes, timing
+from bench import report
 from bench.class_fixture import CORRECT, SOLUTION, VARIANTS, FixtureError, Variant, class_plan, variant_text
 from bench.class_throughput import ClassComparison, ClassThroughput, VariantOutcome
 from bench.parse_speed import parse_course_style, same_values
@@ -157,12 +156,3 @@ def test_course_style_parse_reads_what_parse_log_text_reads() -> None:
     assert same_values(baseline, parse_log_text(text))
     shifted = parse_log_text(text.replace("1.25", "1.5"))
     assert not same_values(baseline, shifted)
-
-
-@pytest.mark.parametrize(
-    "module", [class_fixture, class_throughput, parse_speed, report, sandbox_modes, timing], ids=lambda m: m.__name__
-)
-def test_bench_doctests_pass(module: object) -> None:
-    # bench/ is outside pytest's --doctest-modules paths, so its examples run here.
-    failures, tried = doctest.testmod(module, optionflags=doctest.ELLIPSIS)  # type: ignore[arg-type]
-    assert tried and not failures

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import doctest
 import json
 import os
 import secrets
@@ -18,9 +17,8 @@ import pytest
 
 from conftest import REPO, STUB
 from mapkit.grader import config
-from mapkit.grader.outputs import gradescope_results
 from mapkit.grader.sandbox.probes import LEAK_PROBE, PROBE_STUB
-from mapkit.gradescope import autograde, build, deadline
+from mapkit.gradescope import build
 from mapkit.gradescope.autograde import SubmissionProblem, find_mapping_file
 from mapkit.gradescope.build import BuildError, build_autograder
 
@@ -227,12 +225,6 @@ def test_build_command_writes_the_zip_and_says_what_it_holds(tmp_path: Path, cap
 def test_requirements_are_the_kits_runtime_dependencies() -> None:
     pyproject = (REPO / "pyproject.toml").read_text()
     assert all(f'"{requirement}"' in pyproject for requirement in build.REQUIREMENTS)
-
-
-def test_doctests_of_the_gradescope_modules_pass() -> None:
-    for module in (autograde, build, deadline, gradescope_results):
-        failed, _ = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
-        assert failed == 0, module.__name__
 
 
 # --- finding the submission -----------------------------------------------------

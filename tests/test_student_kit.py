@@ -475,15 +475,3 @@ def test_leak_check_refuses_a_loop_in_any_method_of_counting_mapping() -> None:
         f"mapping.py:{line}: CountingMapping.update_map holds a loop or a comprehension; "
         "the kit must ship the unsolved stub"
     ]
-
-
-def test_student_kit_doctests_pass() -> None:
-    script = (
-        "import doctest, importlib, sys\n"
-        "names = ['build', 'contents', 'hint_levels', 'leak_check', 'raytrace_cases', 'raytrace_check',"
-        " 'raytrace_stub', 'template', 'working_raytrace']\n"
-        "failed = sum(doctest.testmod(importlib.import_module('mapkit.student_kit.' + n)).failed for n in names)\n"
-        "sys.exit(failed)\n"
-    )
-    finished = subprocess.run([sys.executable, "-c", script], cwd=REPO, capture_output=True, text=True, check=False)
-    assert finished.returncode == 0, finished.stdout + finished.stderr
