@@ -61,9 +61,16 @@ def test_noise_each_suite_has_a_mover(truths):
 
 
 def test_noise_expected_outputs_are_the_exact_reference_on_the_noisy_log(cases, truths):
+    # The reference's maps of each checked-in log, computed here and compared cell for cell (the regeneration
+    # test remakes the logs too; tests/test_fast_reference.py holds this reference to the readable one).
     for case, truth in zip(cases, truths, strict=True):
         expected = read_expected(case.path / "expected")
+        reference = build_reference_maps(case.records, case.params)
         assert expected.c_map.shape == truth.truth.shape == (case.params.height, case.params.width)
+        assert_array_equal(expected.e_map, reference.e_map, err_msg=f"{case.name}: E-level map")
+        assert_array_equal(expected.c_map, reference.c_map, err_msg=f"{case.name}: C-level map")
+        assert_array_equal(expected.inflated, reference.inflated, err_msg=f"{case.name}: inflated map")
+        assert expected.touched_bounds == reference.touched_bounds, case.name
         assert len(expected.touched_bounds) == len(case.records)
 
 
