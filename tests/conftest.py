@@ -1,8 +1,11 @@
-"""Fixtures shared by the kit's tests: paths, the course data, small cases."""
+"""Fixtures shared by the kit's tests: paths, the course data, small cases, the student kits."""
 
 from __future__ import annotations
 
+import fcntl
 import math
+import os
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +18,34 @@ OFFICIAL = REPO.parent / "shared" / "dd2410"
 REFERENCE = REPO / "mapkit" / "reference" / "mapping.py"
 STUB = REPO / "mapping_assignment" / "mapping.py"
 STAGES = (1, 2, 3, 4)
+
+
+@pytest.fixture(scope="session")
+def shipped_kit(tmp_path_factory: pytest.TempPathFactory) -> Callable[[str, str], Path]:
+    """``shipped_kit(raytrace, hints)``: the student kit of this repository, built once for the whole run.
+
+    The zips are deterministic (tests/test_student_kit.py checks a rebuild against this one), so every test
+    file shares them; under xdist the workers share them too, through the run's temporary folder, one
+    building while the others wait for it.
+    """
+    from mapkit.student_kit.build import build_kit
+
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent  # the run's folder, above each worker's own
+    folder = root / "shipped_kits"
+    folder.mkdir(exist_ok=True)
+
+    def kit(raytrace: str = "given", hints: str = "course") -> Path:
+        path = folder / f"{raytrace}_{hints}.zip"
+        with open(folder / f"{raytrace}_{hints}.lock", "w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            if not path.exists():
+                report = build_kit(raytrace, path, REPO, hints)  # type: ignore[arg-type]
+                assert (report.raytrace, report.hints) == (raytrace, hints)
+        return path
+
+    return kit
 
 
 @pytest.fixture

@@ -12,6 +12,7 @@ import json
 import re
 import shutil
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -205,9 +206,8 @@ def test_kit_of_another_case_set_ships_its_counts_and_reports_them(tmp_path: Pat
     assert f"public cases: 0/{public_max}; {course_line(5, 3)}" in capsys.readouterr().out
 
 
-def test_the_shipped_kit_counts_are_the_repositorys(tmp_path: Path) -> None:
-    report = build_kit("given", tmp_path / "kit.zip")
-    with zipfile.ZipFile(report.path) as opened:
+def test_the_shipped_kit_counts_are_the_repositorys(shipped_kit: Callable[[str, str], Path]) -> None:
+    with zipfile.ZipFile(shipped_kit("given", "course")) as opened:
         text = opened.read(f"{KIT}/{COURSE_CASES_FILE}").decode("utf-8")
     wanted = {suite: count_cases(TESTCASES / suite) for suite in config.HIDDEN_SUITES}
     assert parse_course_cases(text, COURSE_CASES_FILE) == wanted

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import io
 import json
 import os
 import secrets
@@ -26,46 +27,9 @@ RUN_TIMEOUT_S = 300  # a hung autograder fails the test instead of hanging CI
 TEST_KEYS = {"name", "score", "max_score", "visibility", "output"}
 VISIBILITIES = {"visible", "hidden", "after_due_date", "after_published"}
 
-# A correct course-API solution that is fast enough for a test: every scan
-# goes through the vectorized reference (copied beside it as
-# vectorized_maps.py), whose single-scan map is laid over the map so far.
-# It writes the GridMap's cells directly: it is a fixture, not an example.
-FAST_MAPPING = """\
-import numpy as np
-from local.map_msgs import OccupancyGridUpdate
-from mapkit.core.case import MapParams
-from mapkit.core.course_log import ScanRecord
-import vectorized_maps
-
-
-class Mapping:
-    def __init__(self, unknown_space, free_space, c_space, occupied_space, radius, optional=None):
-        self.radius = radius
-
-    def update_map(self, grid_map, pose, scan):
-        origin = grid_map.get_origin().position
-        params = MapParams(grid_map.get_frame_id(), grid_map.get_resolution(), grid_map.get_width(),
-                           grid_map.get_height(), origin.x, origin.y, grid_map.get_origin_yaw(), self.radius)
-        p, q = pose.pose.position, pose.pose.orientation
-        record = ScanRecord(1, 0, 0, "odom", (p.x, p.y, p.z), (q.x, q.y, q.z, q.w), 0, 0, "laser",
-                            scan.angle_min, scan.angle_max, scan.angle_increment, 0.0, 0.0,
-                            scan.range_min, scan.range_max, np.asarray(scan.ranges, dtype=float), np.empty(0))
-        maps = vectorized_maps.build_reference_maps([record], params)
-        cells = grid_map._GridMap__cells
-        written = maps.c_map != vectorized_maps.UNKNOWN
-        cells[written] = maps.c_map[written]
-        bounds = maps.touched_bounds[0]
-        if bounds is None:
-            return grid_map, OccupancyGridUpdate(x=0, y=0, width=0, height=0, data=[])
-        x0, y0, x1, y1 = bounds
-        data = cells[y0:y1 + 1, x0:x1 + 1].ravel()
-        return grid_map, OccupancyGridUpdate(x=x0, y=y0, width=x1 - x0 + 1, height=y1 - y0 + 1, data=data)
-
-    def inflate_map(self, grid_map):
-        cells = grid_map._GridMap__cells
-        cells[:] = vectorized_maps.inflate(cells, self.radius)
-        return grid_map
-"""
+# A correct course-API solution, bit for bit the readable reference (tests/test_mistake_catalogue.py) and
+# quick: sent as two files, its class in a module of its own that mapping.py imports.
+MODEL_STUDENT = REPO / "mapkit" / "reference" / "vectorized_mapping.py"
 
 SLEEPING_MAPPING = """\
 import time
@@ -189,8 +153,18 @@ def test_zip_holds_every_case_file_of_both_suites(autograder_zip: Path) -> None:
     assert any(name.endswith("/expected/touched_bounds.json") and "/hidden/" in name for name in zipped)
 
 
-def test_zip_bytes_are_the_same_on_every_build(autograder_zip: Path, tmp_path: Path) -> None:
-    again = build_autograder(tmp_path / "again.zip").path
+@pytest.fixture(scope="module")
+def command_build(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
+    """A second build, by the build command: the zip it wrote and what it printed."""
+    out = tmp_path_factory.mktemp("command") / "out" / "gradescope_autograder.zip"
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        assert build.main(["--out", str(out)]) == 0
+    return out, printed.getvalue()
+
+
+def test_zip_bytes_are_the_same_on_every_build(autograder_zip: Path, command_build: tuple[Path, str]) -> None:
+    again, _ = command_build
     assert again.read_bytes() == autograder_zip.read_bytes()
     with zipfile.ZipFile(again) as opened:
         names = opened.namelist()
@@ -215,11 +189,10 @@ def test_build_without_expected_outputs_fails_and_leaves_no_zip(tmp_path: Path) 
     assert not out.exists()
 
 
-def test_build_command_writes_the_zip_and_says_what_it_holds(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
-    out = tmp_path / "out" / "gradescope_autograder.zip"
-    assert build.main(["--out", str(out)]) == 0
+def test_build_command_writes_the_zip_and_says_what_it_holds(command_build: tuple[Path, str]) -> None:
+    out, printed = command_build
     assert zipfile.is_zipfile(out)
-    assert f"wrote {out}" in capsys.readouterr().out
+    assert f"wrote {out}" in printed
 
 
 def test_requirements_are_the_kits_runtime_dependencies() -> None:
@@ -273,8 +246,8 @@ def test_stub_scores_zero_with_a_test_per_case_and_level(root: Path) -> None:
 
 
 def test_fast_correct_solution_scores_every_point(root: Path) -> None:
-    shutil.copy(REPO / "mapkit" / "reference" / "fast.py", root / "submission" / "vectorized_maps.py")
-    (root / "submission" / "mapping.py").write_text(FAST_MAPPING)
+    shutil.copy(MODEL_STUDENT, root / "submission" / "model_mapping.py")
+    (root / "submission" / "mapping.py").write_text("from model_mapping import Mapping  # noqa: F401\n")
     document, printed = run_autograder(root)
     full_marks = config.POINTS_PER_CASE * len(case_names("public") + case_names("hidden"))
     assert document["score"] == full_marks, printed

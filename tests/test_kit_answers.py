@@ -1,7 +1,8 @@
 """The student kit must not give the answer away: no working raytrace in the RAYTRACE=stub kit, two hint levels.
 
-Each variant is built once per module (``build_kit`` in this process, a few
-seconds each); the build of a repository copy with a planted raytrace runs
+Each variant is built once for the whole run (``shipped_kit`` in conftest.py:
+``build_kit`` in this process, a few seconds each, shared with the other
+test files); the build of a repository copy with a planted raytrace runs
 the command line, as ``make student-kit`` does.
 """
 
@@ -14,12 +15,13 @@ import subprocess
 import sys
 import textwrap
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
 from conftest import REFERENCE, REPO, STUB
-from mapkit.student_kit.build import PROBE_SEGMENTS, build_kit
+from mapkit.student_kit.build import PROBE_SEGMENTS
 from mapkit.student_kit.hint_levels import COURSE_DOCSTRINGS
 from mapkit.student_kit.raytrace_cases import DEFAULT_SEGMENTS, segments
 from mapkit.student_kit.raytrace_check import Traversal, parse_segments
@@ -67,32 +69,29 @@ COURSE_RULES = (
 FULL_ONLY = ("robot_x + r * cos(bearing)", "x = int((point_x - origin_x) / resolution)", "Step by step:")
 
 
-def _build(tmp_path_factory: pytest.TempPathFactory, raytrace: str, hints: str) -> dict[str, bytes]:
-    out = tmp_path_factory.mktemp(f"{raytrace}_{hints}") / "kit.zip"
-    report = build_kit(raytrace, out, REPO, hints)  # type: ignore[arg-type]
-    assert (report.raytrace, report.hints) == (raytrace, hints)
-    with zipfile.ZipFile(out) as opened:
+def _build(shipped_kit: Callable[[str, str], Path], raytrace: str, hints: str) -> dict[str, bytes]:
+    with zipfile.ZipFile(shipped_kit(raytrace, hints)) as opened:
         return {name: opened.read(name) for name in opened.namelist()}
 
 
 @pytest.fixture(scope="module")
-def given_course(tmp_path_factory: pytest.TempPathFactory) -> dict[str, bytes]:
-    return _build(tmp_path_factory, "given", "course")
+def given_course(shipped_kit: Callable[[str, str], Path]) -> dict[str, bytes]:
+    return _build(shipped_kit, "given", "course")
 
 
 @pytest.fixture(scope="module")
-def given_full(tmp_path_factory: pytest.TempPathFactory) -> dict[str, bytes]:
-    return _build(tmp_path_factory, "given", "full")
+def given_full(shipped_kit: Callable[[str, str], Path]) -> dict[str, bytes]:
+    return _build(shipped_kit, "given", "full")
 
 
 @pytest.fixture(scope="module")
-def stub_course(tmp_path_factory: pytest.TempPathFactory) -> dict[str, bytes]:
-    return _build(tmp_path_factory, "stub", "course")
+def stub_course(shipped_kit: Callable[[str, str], Path]) -> dict[str, bytes]:
+    return _build(shipped_kit, "stub", "course")
 
 
 @pytest.fixture(scope="module")
-def stub_full(tmp_path_factory: pytest.TempPathFactory) -> dict[str, bytes]:
-    return _build(tmp_path_factory, "stub", "full")
+def stub_full(shipped_kit: Callable[[str, str], Path]) -> dict[str, bytes]:
+    return _build(shipped_kit, "stub", "full")
 
 
 def _in_kit(files: dict[str, bytes]) -> dict[str, bytes]:

@@ -13,7 +13,7 @@ from conftest import REPO
 from mapkit.grader.audit.catalogue import Entry
 from mapkit.grader.audit.matrix import CaseColumn, Matrix, Outcome, Row
 from scripts.make_testcases import CASES, compare_trees, course_specs
-from scripts.new_term import SUMMARY_NAME, TermError, TermSettings, main, write_term
+from scripts.new_term import SUMMARY_NAME, Term, TermError, TermSettings, main, write_term
 from scripts.term_record import RECORD_NAME, TermRecord, generate_term, read_record
 
 MISTAKES = ("round_cells", "floor_cells", "square_inflation")
@@ -51,10 +51,20 @@ def _files(root: Path) -> dict[str, bytes]:
     return {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}
 
 
-def test_cases_are_added_until_every_mistake_is_caught_and_a_rerun_gives_the_same_bytes(tmp_path) -> None:
-    catching = {0: {"round_cells"}, 1: set(), 2: {"round_cells", "floor_cells"}, 3: {"square_inflation"}}
-    audit = FakeAudit(catching)
-    term = write_term(_settings(), tmp_path / "one", audit)
+# Which mistakes each of seed 4's candidates catches, in the fake audit of the two tests below.
+CATCHING = {0: {"round_cells"}, 1: set(), 2: {"round_cells", "floor_cells"}, 3: {"square_inflation"}}
+
+
+@pytest.fixture(scope="module")
+def made(tmp_path_factory: pytest.TempPathFactory) -> tuple[Term, Path, FakeAudit]:
+    """The set of seed 4 with the fake audit of CATCHING, made once for the tests that only read it."""
+    audit = FakeAudit(CATCHING)
+    out = tmp_path_factory.mktemp("term") / "one"
+    return write_term(_settings(), out, audit), out, audit
+
+
+def test_cases_are_added_until_every_mistake_is_caught_and_a_rerun_gives_the_same_bytes(made, tmp_path) -> None:
+    term, out, audit = made
     assert [kept.candidate.index for kept in term.kept] == [0, 2, 3]
     assert [kept.first_to_catch for kept in term.kept] == [("round_cells",), ("floor_cells",), ("square_inflation",)]
     assert term.findings.uncaught == ()
@@ -64,7 +74,6 @@ def test_cases_are_added_until_every_mistake_is_caught_and_a_rerun_gives_the_sam
     assert audit.calls[0] == (0, ("round_cells", "floor_cells", "square_inflation"))
     assert audit.calls[1:3] == [(1, ("floor_cells", "square_inflation")), (2, ("floor_cells", "square_inflation"))]
     assert audit.calls[3] == (2, ("round_cells",))
-    out = tmp_path / "one"
     assert sorted(p.name for p in (out / "hidden").iterdir() if p.is_dir()) == sorted(
         k.candidate.name for k in term.kept
     )
@@ -81,20 +90,19 @@ def test_cases_are_added_until_every_mistake_is_caught_and_a_rerun_gives_the_sam
     assert summary["cases"][1]["world"]["trajectory"]["waypoints"]
     audit_json = json.loads((out / "audit.json").read_text("utf-8"))
     assert (out / "audit.md").is_file() and audit_json["findings"]["uncaught"] == []
-    write_term(_settings(), tmp_path / "two", FakeAudit(catching))
-    assert _files(tmp_path / "one") == _files(tmp_path / "two")
+    write_term(_settings(), tmp_path / "two", FakeAudit(CATCHING))
+    assert _files(out) == _files(tmp_path / "two")
 
 
-def test_the_set_keeps_its_recipe_and_make_testcases_regenerates_it_from_there(tmp_path) -> None:
-    catching = {0: {"round_cells"}, 1: set(), 2: {"round_cells", "floor_cells"}, 3: {"square_inflation"}}
-    term = write_term(_settings(), tmp_path / "set", FakeAudit(catching))
-    hidden = tmp_path / "set" / "hidden"
+def test_the_set_keeps_its_recipe_and_make_testcases_regenerates_it_from_there(made, tmp_path) -> None:
+    term, out, _ = made
+    hidden = out / "hidden"
     record = read_record(hidden / RECORD_NAME)
     assert record == TermRecord(4, SHORT, tuple((kept.candidate.name, kept.candidate.index) for kept in term.kept))
     generate_term(tmp_path / "again" / "hidden", record)
     assert compare_trees(hidden, tmp_path / "again" / "hidden") == []
     # Installed, the set replaces the course's hidden cases in what make testcases regenerates.
-    assert course_specs(tmp_path / "set") == tuple(spec for spec in CASES if spec.suite == "public")
+    assert course_specs(out) == tuple(spec for spec in CASES if spec.suite == "public")
     assert course_specs(tmp_path / "elsewhere") == CASES
 
 

@@ -20,6 +20,7 @@ import subprocess
 import sys
 import textwrap
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy
@@ -33,6 +34,9 @@ from mapkit.grader.config import C_POINTS, E_POINTS, NOISE_POINTS_PER_CASE, POIN
 
 KIT = "mapping_assignment_kit"
 FAST_REFERENCE = REPO / "mapkit" / "reference" / "fast.py"
+# A correct course-API solution, bit for bit the readable reference (tests/test_mistake_catalogue.py) in a
+# fraction of its time: what make test grades on every public case to show it gives every point.
+MODEL_STUDENT = REPO / "mapkit" / "reference" / "vectorized_mapping.py"
 PUBLIC = sorted(p.name for p in (REPO / "testcases" / "public").iterdir() if (p / "case.txt").is_file())
 NOISE_PUBLIC = sorted(p.name for p in (REPO / "testcases" / "noise_public").iterdir() if (p / "case.txt").is_file())
 HIDDEN = REPO / "testcases" / "hidden"
@@ -167,13 +171,13 @@ def kit_venv(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 @pytest.fixture(scope="module")
-def given_zip(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return built(tmp_path_factory.mktemp("given") / "kit.zip", "given")
+def given_zip(shipped_kit: Callable[[str, str], Path]) -> Path:
+    return shipped_kit("given", "course")
 
 
 @pytest.fixture(scope="module")
-def stub_zip(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return built(tmp_path_factory.mktemp("stub") / "kit.zip", "stub")
+def stub_zip(shipped_kit: Callable[[str, str], Path]) -> Path:
+    return shipped_kit("stub", "course")
 
 
 def entries(archive: Path) -> dict[str, bytes]:
@@ -217,7 +221,7 @@ def test_kit_holds_no_solution_and_nothing_of_the_hidden_cases(given_zip: Path, 
 
 
 def test_kit_zip_is_deterministic(given_zip: Path, tmp_path: Path) -> None:
-    again = built(tmp_path / "again.zip", "given")
+    again = built(tmp_path / "again.zip", "given")  # by the build command, given_zip by build_kit
     assert again.read_bytes() == given_zip.read_bytes()
     with zipfile.ZipFile(io.BytesIO(given_zip.read_bytes())) as opened:
         for info in opened.infolist():
@@ -254,7 +258,7 @@ def test_kit_runs_its_own_copies_and_cannot_import_the_reference(
         assert Path(found[name]).resolve().is_relative_to(kit.resolve()), found
 
 
-def test_make_test_scores_the_stub_zero_and_the_reference_full_marks(
+def test_make_test_scores_the_stub_zero_and_a_correct_solution_full_marks(
     given_zip: Path, tmp_path: Path, kit_venv: Path
 ) -> None:
     kit = unzip(given_zip, tmp_path)
@@ -264,12 +268,12 @@ def test_make_test_scores_the_stub_zero_and_the_reference_full_marks(
     assert PUBLIC_TOTAL.format(f"0/{FULL_MARKS}") in stub.stdout and "grade F" not in stub.stdout
     assert all(re.search(rf"{case}\s+WA\s+0\s+0\s+0/", stub.stdout) for case in PUBLIC)
     assert "raytrace check" not in stub.stdout
-    shutil.copyfile(REFERENCE, kit / "mapping_assignment" / "mapping.py")
-    reference = make(kit, "test", venv=kit_venv)
-    assert reference.returncode == 0, reference.stderr
-    assert PUBLIC_TOTAL.format(f"{FULL_MARKS}/{FULL_MARKS}") in reference.stdout, reference.stdout
+    shutil.copyfile(MODEL_STUDENT, kit / "mapping_assignment" / "mapping.py")
+    correct = make(kit, "test", venv=kit_venv)
+    assert correct.returncode == 0, correct.stderr
+    assert PUBLIC_TOTAL.format(f"{FULL_MARKS}/{FULL_MARKS}") in correct.stdout, correct.stdout
     every_point = rf"\s+AC\s+{E_POINTS}\s+{C_POINTS}\s+{POINTS_PER_CASE}/{POINTS_PER_CASE}"
-    assert all(re.search(rf"{case}{every_point}", reference.stdout) for case in PUBLIC)
+    assert all(re.search(rf"{case}{every_point}", correct.stdout) for case in PUBLIC)
 
 
 def test_make_test_noise_shows_the_level_for_the_kits_counting_mapping(
