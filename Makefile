@@ -109,5 +109,10 @@ check: lint
 	$(PY) -m ruff format --check .
 	$(PY) -m pytest -n 2 --dist loadfile
 
+# The tests without the slow ones (kit builds, whole cases graded, sandboxes that wait out limits): under a minute.
+.PHONY: test-fast
+test-fast: $(INSTALLED)
+	$(PY) -m pytest -n 2 --dist loadfile -m "not slow"
+
 clean:
 	rm -rf $(VENV) build dist *.egg-info .pytest_cache .ruff_cache

@@ -1,4 +1,4 @@
-"""Fixtures shared by the kit's tests: paths, the course data, small cases, the student kits."""
+"""Fixtures shared by the kit's tests: paths, the course data, small cases, the student kits; the files' order."""
 
 from __future__ import annotations
 
@@ -18,6 +18,20 @@ OFFICIAL = REPO.parent / "shared" / "dd2410"
 REFERENCE = REPO / "mapkit" / "reference" / "mapping.py"
 STUB = REPO / "mapping_assignment" / "mapping.py"
 STAGES = (1, 2, 3, 4)
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """The files with the most slow tests first, each file's tests in their own order.
+
+    ``make check`` runs ``--dist loadfile`` (with ``--no-loadscope-reorder``, see pyproject.toml): a worker takes
+    a whole file, in this order. A long file handed out last would keep one worker busy while the other idles;
+    handed out first, the quick files fill in around it.
+    """
+    slow: dict[Path, int] = {}
+    for item in items:
+        slow[item.path] = slow.get(item.path, 0) + (item.get_closest_marker("slow") is not None)
+    rank = {path: (-count, place) for place, (path, count) in enumerate(slow.items())}
+    items.sort(key=lambda item: rank[item.path])  # stable: a file's tests keep their order
 
 
 @pytest.fixture(scope="session")

@@ -299,6 +299,7 @@ def _float32(values: object) -> np.ndarray:
     return np.asarray(values, dtype=np.float64).astype(np.float32)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("stage", STAGES)
 def test_official_bag_records_equal_course_log(stage: int, official_runs: dict[int, OfficialRun]) -> None:
     records = official_runs[stage].records
@@ -328,6 +329,7 @@ def test_official_stage_2_pairs_597_of_599_scans(official_runs: dict[int, Offici
     assert (len(stage_2.recording.odometry), len(stage_2.recording.scans), len(stage_2.records)) == (1793, 599, 597)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("storage", STORAGES)
 def test_official_run_rewritten_as_bag_gives_same_log(
     storage: Storage, official_runs: dict[int, OfficialRun], tmp_path: Path

@@ -178,6 +178,7 @@ def repository_with_three_hidden_cases(tmp_path: Path) -> Path:
     return repo
 
 
+@pytest.mark.slow
 def test_kit_of_another_case_set_ships_its_counts_and_reports_them(tmp_path: Path, capsys) -> None:
     repo = repository_with_three_hidden_cases(tmp_path)
     report = build_kit("given", tmp_path / "kit.zip", repo)
@@ -206,6 +207,7 @@ def test_kit_of_another_case_set_ships_its_counts_and_reports_them(tmp_path: Pat
     assert f"public cases: 0/{public_max}; {course_line(5, 3)}" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_the_shipped_kit_counts_are_the_repositorys(shipped_kit: Callable[[str, str], Path]) -> None:
     with zipfile.ZipFile(shipped_kit("given", "course")) as opened:
         text = opened.read(f"{KIT}/{COURSE_CASES_FILE}").decode("utf-8")

@@ -183,6 +183,7 @@ def test_ties_and_octants_match_readable_reference(reference: ModuleType, seed: 
     assert_same_maps(build_reference_maps(records, params), run_reference(reference, make_case(records, params)))
 
 
+@pytest.mark.slow
 def test_stage_start_matches_readable_reference(reference: ModuleType) -> None:
     """Real scans on the course's map; random ones like them when the course's data is absent."""
     if SHARED.is_dir():

@@ -70,6 +70,7 @@ def test_stub_is_graded_wa_with_what_failed(suite: Path, capsys: pytest.CaptureF
     assert public_total(f"0/{FULL}") in out and "grade F" not in out
 
 
+@pytest.mark.slow
 def test_hidden_case_details_need_reveal_hidden(suite: Path, tmp_path: Path) -> None:
     assert grade(STUB, "--testcases", suite, "--json", tmp_path / "student.json") == 0
     assert grade(STUB, "--testcases", suite, "--json", tmp_path / "staff.json", "--reveal-hidden") == 0
@@ -162,6 +163,7 @@ def test_class_is_graded_into_records_and_a_gradebook(suite: Path, tmp_path: Pat
     assert "no mapping.py" in carol["cases"][0]["message"]
 
 
+@pytest.mark.slow
 def test_rerun_regrades_only_what_changed(suite: Path, tmp_path: Path, capsys) -> None:
     students = class_folder(tmp_path / "class")
     out = tmp_path / "records"
@@ -220,6 +222,7 @@ def test_bad_arguments_exit_2_with_a_message(arguments: list[str], complaint: st
     assert complaint in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_feedback_pictures_show_expected_got_and_difference(suite: Path, tmp_path: Path) -> None:
     pictures = tmp_path / "feedback"
     assert grade(STUB, "--testcases", suite, "--feedback", pictures) == 0
@@ -270,6 +273,7 @@ def test_submission_right_in_tmp_is_graded(suite: Path, capsys) -> None:
     assert public_total(f"{FULL}/{FULL}") in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_grader_failure_on_a_case_is_je_and_the_class_goes_on(
     suite: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:

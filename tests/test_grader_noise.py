@@ -123,6 +123,7 @@ def _by_name(result: SubmissionResult) -> dict[str, NoiseCaseResult]:
     return {case.name: case for case in result.noise}
 
 
+@pytest.mark.slow
 def test_counting_solution_gets_every_noise_point_on_the_public_cases(whole, public_cases) -> None:
     result = whole["counting"]
     assert result.cases == () and [case.name for case in result.noise] == PUBLIC_NOISE
@@ -135,6 +136,7 @@ def test_counting_solution_gets_every_noise_point_on_the_public_cases(whole, pub
     assert (result.noise_total, result.noise_max) == (30.0, 30)
 
 
+@pytest.mark.slow
 def test_naive_solution_gets_nothing_and_one_hit_less_than_every_point(whole, public_cases) -> None:
     bands = next(case for case in public_cases if case.name == BAND_CASE).noise.bands
     [naive] = whole["naive"].noise
@@ -147,6 +149,7 @@ def test_naive_solution_gets_nothing_and_one_hit_less_than_every_point(whole, pu
     assert one_hit.points == round(noise_points(bands.one_hit.f1, bands.naive.f1, bands.counting.f1), 2)
 
 
+@pytest.mark.slow
 def test_a_submission_without_counting_mapping_scores_zero_and_is_told_how(whole, short) -> None:
     for result in (whole["course_style"], short["named_only"]):
         assert result.noise and all(case.points == 0 and not case.taken for case in result.noise)
@@ -157,12 +160,14 @@ def test_a_submission_without_counting_mapping_scores_zero_and_is_told_how(whole
     assert "add class CountingMapping(Mapping)" in NOT_TAKEN and "docstring" in NOT_TAKEN
 
 
+@pytest.mark.slow
 def test_the_stubs_counting_mapping_runs_and_says_what_to_do(short) -> None:
     public = _by_name(short["stub"])["short_noise_public"]
     assert public.taken and public.points == 0 and public.updates_valid
     assert any("count the hits and misses of every cell" in line for line in public.details)
 
 
+@pytest.mark.slow
 def test_an_invalid_update_costs_every_noise_point(short) -> None:
     good = _by_name(short["counting"])["short_noise_public"]
     wide = _by_name(short["wide_update"])["short_noise_public"]
@@ -172,6 +177,7 @@ def test_an_invalid_update_costs_every_noise_point(short) -> None:
     assert any("an invalid update scores 0 here, as for C" in line for line in wide.details)
 
 
+@pytest.mark.slow
 def test_hidden_noisy_cases_show_the_verdict_and_points_only(short, students, short_suite, tmp_path) -> None:
     hidden = _by_name(short["counting"])["short_noise_hidden"]
     assert hidden.hidden and hidden.points == 10 and hidden.verdict is Verdict.AC
@@ -206,6 +212,7 @@ def _with_course_cases(result: SubmissionResult, short_suite: Path) -> Submissio
     return result._replace(cases=cases)
 
 
+@pytest.mark.slow
 def test_records_gradebook_and_gradescope_keep_the_course_points_apart(whole, short_suite, tmp_path) -> None:
     result = _with_course_cases(whole["counting"], short_suite)
     full_marks = config.POINTS_PER_CASE * COURSE_CASES
@@ -234,6 +241,7 @@ def test_records_gradebook_and_gradescope_keep_the_course_points_apart(whole, sh
     assert noise_tests[0]["number"] == f"{COURSE_CASES + 1}.1" and "F1" in noise_tests[0]["output"]
 
 
+@pytest.mark.slow
 def test_cli_reports_the_level_on_its_own_lines_and_draws_it(students, short_suite, tmp_path, capsys) -> None:
     out = tmp_path / "out"
     arguments = [students["counting"], "--cases", short_suite / "public", short_suite / "noise_public"]
@@ -270,6 +278,7 @@ def test_suites_take_the_noisy_cases_only_when_asked(tmp_path) -> None:
     assert len(find_case_paths(None, "all", TESTCASES)) == COURSE_CASES  # the course's default
 
 
+@pytest.mark.slow
 def test_a_case_out_of_time_keeps_its_level(short_suite) -> None:
     cases = load_cases(find_case_paths(None, "noise", short_suite))
     late = unscored_result(cases[0], Verdict.TLE, "out of time")

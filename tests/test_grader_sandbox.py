@@ -62,7 +62,14 @@ def test_every_golden_folder_is_a_verdict() -> None:
     assert GOLDEN_FILES and {path.parent.name for path in GOLDEN_FILES} <= set(FOLDER_VERDICTS)
 
 
-@pytest.mark.parametrize("path", GOLDEN_FILES, ids=lambda path: f"{path.parent.name}/{path.stem}")
+# The time limit's submissions wait out the limits: slow; the others are quick.
+GOLDEN_PARAMS = [
+    pytest.param(path, marks=pytest.mark.slow) if path.parent.name == "time_limit_exceeded" else path
+    for path in GOLDEN_FILES
+]
+
+
+@pytest.mark.parametrize("path", GOLDEN_PARAMS, ids=lambda path: f"{path.parent.name}/{path.stem}")
 def test_golden_submission_gets_its_verdict_and_no_point(path: Path, grade: Callable[[Path], CaseResult]) -> None:
     result = grade(path)
     assert result.verdict is FOLDER_VERDICTS[path.parent.name], result.message

@@ -119,6 +119,7 @@ def failure_test(document: dict[str, Any]) -> dict[str, Any]:
 # --- the zip -----------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_zip_has_both_scripts_executable_at_its_top_level(autograder_zip: Path) -> None:
     with zipfile.ZipFile(autograder_zip) as opened:
         infos = {info.filename: info for info in opened.infolist()}
@@ -131,6 +132,7 @@ def test_zip_has_both_scripts_executable_at_its_top_level(autograder_zip: Path) 
     )
 
 
+@pytest.mark.slow
 def test_zip_leaves_out_the_reference_solutions_and_the_builder(autograder_zip: Path) -> None:
     with zipfile.ZipFile(autograder_zip) as opened:
         names = opened.namelist()
@@ -140,6 +142,7 @@ def test_zip_leaves_out_the_reference_solutions_and_the_builder(autograder_zip: 
     assert not [name for name in names if name.startswith(("tests/", "scripts/"))]
 
 
+@pytest.mark.slow
 def test_zip_holds_every_case_file_of_both_suites(autograder_zip: Path) -> None:
     with zipfile.ZipFile(autograder_zip) as opened:
         zipped = {name: opened.read(name) for name in opened.namelist() if name.startswith("testcases/")}
@@ -163,6 +166,7 @@ def command_build(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
     return out, printed.getvalue()
 
 
+@pytest.mark.slow
 def test_zip_bytes_are_the_same_on_every_build(autograder_zip: Path, command_build: tuple[Path, str]) -> None:
     again, _ = command_build
     assert again.read_bytes() == autograder_zip.read_bytes()
@@ -189,6 +193,7 @@ def test_build_without_expected_outputs_fails_and_leaves_no_zip(tmp_path: Path) 
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_build_command_writes_the_zip_and_says_what_it_holds(command_build: tuple[Path, str]) -> None:
     out, printed = command_build
     assert zipfile.is_zipfile(out)
@@ -228,6 +233,7 @@ def test_symbolic_link_is_no_mapping_py(tmp_path: Path) -> None:
 # --- run_autograder ------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_stub_scores_zero_with_a_test_per_case_and_level(root: Path) -> None:
     shutil.copy(STUB, root / "submission" / "mapping.py")
     document, printed = run_autograder(root)
@@ -245,6 +251,7 @@ def test_stub_scores_zero_with_a_test_per_case_and_level(root: Path) -> None:
     assert "the final map, cell for cell: failed" in public_c["output"] and "cells differ" in public_c["output"]
 
 
+@pytest.mark.slow
 def test_fast_correct_solution_scores_every_point(root: Path) -> None:
     shutil.copy(MODEL_STUDENT, root / "submission" / "model_mapping.py")
     (root / "submission" / "mapping.py").write_text("from model_mapping import Mapping  # noqa: F401\n")
@@ -256,6 +263,7 @@ def test_fast_correct_solution_scores_every_point(root: Path) -> None:
     assert f"Total {full_marks}/{full_marks} points: grade C." in document["output"]
 
 
+@pytest.mark.slow
 def test_syntax_error_is_one_visible_failure_with_its_line(root: Path) -> None:
     (root / "submission" / "mapping.py").write_text("class Mapping:\n    def update_map(self\n")
     document, _ = run_autograder(root)
@@ -264,12 +272,14 @@ def test_syntax_error_is_one_visible_failure_with_its_line(root: Path) -> None:
     assert "fix what the test below says" in document["output"]
 
 
+@pytest.mark.slow
 def test_missing_mapping_py_is_one_visible_failure_naming_what_was_sent(root: Path) -> None:
     (root / "submission" / "notes.txt").write_text("I ran out of time\n")
     document, _ = run_autograder(root)
     assert "has no mapping.py (it holds: notes.txt)" in failure_test(document)["output"]
 
 
+@pytest.mark.slow
 def test_corrupted_case_is_a_visible_grader_failure(root: Path) -> None:
     shutil.copy(STUB, root / "submission" / "mapping.py")
     hidden_case = case_names("hidden")[0]
@@ -281,6 +291,7 @@ def test_corrupted_case_is_a_visible_grader_failure(root: Path) -> None:
     assert hidden_case in printed  # the staff's log names the case
 
 
+@pytest.mark.slow
 def test_python_that_cannot_start_still_leaves_a_visible_failure(root: Path) -> None:
     shutil.copy(STUB, root / "submission" / "mapping.py")
     document, printed = run_autograder(root, AUTOGRADER_PYTHON=str(root / "no-such-python"))
@@ -288,6 +299,7 @@ def test_python_that_cannot_start_still_leaves_a_visible_failure(root: Path) -> 
     assert "wrote no results.json" in printed
 
 
+@pytest.mark.slow
 def test_time_budget_stops_a_sleeping_submission_and_still_writes_every_test(root: Path) -> None:
     (root / "submission" / "mapping.py").write_text(SLEEPING_MAPPING)
     document, _ = run_autograder(root, AUTOGRADER_TIME_BUDGET="2")
@@ -295,6 +307,7 @@ def test_time_budget_stops_a_sleeping_submission_and_still_writes_every_test(roo
     assert "autograder's 2 s for all cases ran out" in document["tests"][0]["output"]
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(os.geteuid() != 0, reason="the dedicated-uid mode needs root")
 def test_without_namespaces_each_run_has_a_dedicated_uid_and_the_hidden_cases_stay_unreadable(root: Path) -> None:
     """A container that refuses bubblewrap its namespaces, as $GRADER_SANDBOX forces here: file permissions."""
@@ -327,6 +340,7 @@ exit 1
 """
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(os.geteuid() != 0, reason="the dedicated-uid fallback needs root")
 def test_where_bubblewrap_fails_as_in_docker_no_hidden_byte_reaches_a_visible_test(root: Path, tmp_path: Path) -> None:
     """The hidden runs push their case through the keyrings, /tmp, /dev/shm and the counters; public runs look."""

@@ -209,6 +209,7 @@ def test_quick_junk_check_agrees_with_the_format() -> None:
     assert MAGIC == REPORT_START
 
 
+@pytest.mark.slow
 def test_package_layout(package: Path) -> None:
     public = sorted(p.name for p in (REPO / "testcases/public").iterdir() if (p / "case.txt").is_file())
     hidden = sorted(p.name for p in (REPO / "testcases/hidden").iterdir() if (p / "case.txt").is_file())
@@ -244,6 +245,7 @@ def run_packaged_main(package: Path, folder: Path, files: dict[str, str]) -> tup
     return done, case
 
 
+@pytest.mark.slow
 def test_packaged_main_keeps_the_students_prints_off_the_report(package: Path, tmp_path: Path) -> None:
     text = FAST_SOLUTION.read_text().replace(
         "        return grid_map, update", "        print('hi')\n        return grid_map, update"
@@ -254,6 +256,7 @@ def test_packaged_main_keeps_the_students_prints_off_the_report(package: Path, t
     assert done.stderr.startswith(b"hi\n")
 
 
+@pytest.mark.slow
 def test_packaged_main_fails_when_the_submission_raises(package: Path, tmp_path: Path) -> None:
     text = STUB.read_text().replace("        return grid_map, update", "        1 / 0")
     done, _ = run_packaged_main(package, tmp_path / "run", {"mapping.py": text})
@@ -268,6 +271,7 @@ def verifyproblem(package: Path, *args: str) -> str:
     return done.stdout + done.stderr
 
 
+@pytest.mark.slow
 def test_verifyproblem_passes_with_no_error(package: Path) -> None:
     out = verifyproblem(package, "-s", QUICK_SUBMISSIONS, "-p", *CHECKED_PARTS)
     assert re.search(r"mapping tested: 0 errors, \d+ warnings?", out), out
@@ -278,6 +282,7 @@ def test_verifyproblem_passes_with_no_error(package: Path) -> None:
     assert rows == wanted, out
 
 
+@pytest.mark.slow
 def test_verifyproblem_compiles_the_statement(package: Path) -> None:
     if shutil.which("pdflatex") is None:
         pytest.skip("pdflatex is not installed (Debian: texlive-latex-extra and friends): problem2pdf needs it")
@@ -285,6 +290,7 @@ def test_verifyproblem_compiles_the_statement(package: Path) -> None:
     assert "mapping tested: 0 errors" in out, out
 
 
+@pytest.mark.slow
 def test_failed_build_keeps_the_old_package(tmp_path: Path, capsys) -> None:
     suite = write_suite(tmp_path / "testcases", public=1, hidden=1)
     out = tmp_path / "dist" / "mapping"
@@ -298,6 +304,7 @@ def test_failed_build_keeps_the_old_package(tmp_path: Path, capsys) -> None:
     assert sorted(p.name for p in out.parent.iterdir()) == ["languages.yaml", "mapping"]
 
 
+@pytest.mark.slow
 def test_package_points_and_grades_follow_a_case_set_of_another_size(tmp_path: Path) -> None:
     # 2 public and 3 hidden cases: every total comes from the case set and the grader's config, none is written down.
     suite = write_suite(tmp_path / "testcases", public=2, hidden=3)

@@ -109,6 +109,7 @@ def _docstring(source: str, name: str) -> str:
     return ast.get_docstring(method, clean=False) or ""
 
 
+@pytest.mark.slow
 def test_the_stub_kits_check_ships_segments_as_data_with_the_course_cells(stub_course: dict[str, bytes]) -> None:
     check = stub_course[f"{KIT}/mapping_assignment/raytrace_check.py"].decode("utf-8")
     assert "def course_raytrace" not in check and "error = dx - dy" not in check
@@ -120,6 +121,7 @@ def test_the_stub_kits_check_ships_segments_as_data_with_the_course_cells(stub_c
     assert all(list(t.expected) == raytrace(t.start, t.end) for t in traversals)
 
 
+@pytest.mark.slow
 def test_no_function_of_either_stub_kit_passes_the_specification(
     stub_course: dict[str, bytes], stub_full: dict[str, bytes]
 ) -> None:
@@ -130,6 +132,7 @@ def test_no_function_of_either_stub_kit_passes_the_specification(
         assert working_raytraces(kit, _traversals(files)) == []
 
 
+@pytest.mark.slow
 def test_the_probe_finds_a_raytrace_as_function_method_staticmethod_or_classmethod(
     stub_course: dict[str, bytes],
 ) -> None:
@@ -164,6 +167,7 @@ def test_the_probe_finds_a_raytrace_as_function_method_staticmethod_or_classmeth
     assert all(leak.startswith("mapkit/grader/outputs/table.py:") and "working raytrace" in leak for leak in leaks)
 
 
+@pytest.mark.slow
 def test_the_probe_survives_a_function_that_never_returns(stub_course: dict[str, bytes]) -> None:
     kit = _in_kit(stub_course)
     kit["mapkit/grader/outputs/table.py"] += b"\n\ndef spins(a, b):\n    while True:\n        pass\n"
@@ -178,6 +182,7 @@ def _repository_copy(tmp_path: Path) -> Path:
     return copy
 
 
+@pytest.mark.slow
 def test_build_refuses_a_renamed_raytrace_naming_file_and_function(tmp_path: Path) -> None:
     repo = _repository_copy(tmp_path)
     feedback = repo / "mapkit" / "grader" / "outputs" / "feedback.py"
@@ -210,6 +215,7 @@ def test_build_refuses_a_renamed_raytrace_naming_file_and_function(tmp_path: Pat
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_course_hints_keep_the_course_wording_and_state_the_grading_rules(
     given_course: dict[str, bytes], stub_course: dict[str, bytes]
 ) -> None:
@@ -230,6 +236,7 @@ def test_course_hints_keep_the_course_wording_and_state_the_grading_rules(
         assert "`int()`, which truncates" in readme and "row-major" in readme
 
 
+@pytest.mark.slow
 def test_full_hints_ship_the_repositorys_step_by_step_text(
     given_full: dict[str, bytes], stub_full: dict[str, bytes]
 ) -> None:

@@ -217,6 +217,7 @@ def run_public(name: str, path: Path) -> tuple[Outcome, MapParams, list[ScanReco
 
 # The readable reference takes about a second a case for 60 scans: two cases with it, every case against
 # the fast reference, which is tested bit for bit against the readable one in test_fast_reference.py.
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["coarse_map_thin_walls", "corridor_past_the_map_edge"])
 def test_base_is_the_reference_bit_for_bit_on_public_cases(name: str):
     base, _, _ = run_public(name, BASE)

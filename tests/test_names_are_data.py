@@ -38,6 +38,7 @@ def hostile_class(tmp_path: Path) -> Path:
     return folder
 
 
+@pytest.mark.slow
 def test_a_class_with_escapes_and_formulas_in_its_names_prints_and_writes_them_harmless(
     tmp_path: Path, hostile_class: Path, capsys: pytest.CaptureFixture
 ) -> None:

@@ -63,6 +63,7 @@ def made(tmp_path_factory: pytest.TempPathFactory) -> tuple[Term, Path, FakeAudi
     return write_term(_settings(), out, audit), out, audit
 
 
+@pytest.mark.slow
 def test_cases_are_added_until_every_mistake_is_caught_and_a_rerun_gives_the_same_bytes(made, tmp_path) -> None:
     term, out, audit = made
     assert [kept.candidate.index for kept in term.kept] == [0, 2, 3]
@@ -94,6 +95,7 @@ def test_cases_are_added_until_every_mistake_is_caught_and_a_rerun_gives_the_sam
     assert _files(out) == _files(tmp_path / "two")
 
 
+@pytest.mark.slow
 def test_the_set_keeps_its_recipe_and_make_testcases_regenerates_it_from_there(made, tmp_path) -> None:
     term, out, _ = made
     hidden = out / "hidden"
@@ -106,12 +108,14 @@ def test_the_set_keeps_its_recipe_and_make_testcases_regenerates_it_from_there(m
     assert course_specs(tmp_path / "elsewhere") == CASES
 
 
+@pytest.mark.slow
 def test_at_least_min_cases_are_kept(tmp_path) -> None:
     term = write_term(_settings(min_cases=2), tmp_path / "set", FakeAudit({0: set(MISTAKES)}))
     assert [kept.candidate.index for kept in term.kept] == [0, 1]
     assert term.kept[1].kept_because == "the course grades at least 2 hidden cases"
 
 
+@pytest.mark.slow
 def test_it_gives_up_naming_what_is_uncaught_and_leaves_an_older_set_alone(tmp_path) -> None:
     out = tmp_path / "set"
     (out / "hidden" / "last_term").mkdir(parents=True)

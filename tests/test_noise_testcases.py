@@ -38,6 +38,7 @@ def truths():
     return [read_noise_truth(TESTCASES / spec.suite / spec.name / "expected") for spec in NOISE_CASES]
 
 
+@pytest.mark.slow
 def test_noise_cases_equal_a_regeneration(tmp_path):
     generate_noise_all(tmp_path)
     for suite in SUITES:
@@ -74,6 +75,7 @@ def test_noise_expected_outputs_are_the_exact_reference_on_the_noisy_log(cases, 
         assert len(expected.touched_bounds) == len(case.records)
 
 
+@pytest.mark.slow
 def test_noise_stored_scores_are_those_of_the_committed_maps(cases, truths):
     # Quick: the naive map is the checked-in c_map, only the counting maps are computed.
     for case, truth in zip(cases, truths, strict=True):

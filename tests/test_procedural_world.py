@@ -39,6 +39,7 @@ def _window(params: MapParams) -> tuple[float, float, float, float]:
     return x0, y0, x0 + params.width * params.resolution, y0 + params.height * params.resolution
 
 
+@pytest.mark.slow
 def test_a_candidate_is_a_function_of_seed_and_index_alone() -> None:
     first, again = draw_candidate(1, 2), _candidate(1, 2)
     assert first == again
@@ -47,6 +48,7 @@ def test_a_candidate_is_a_function_of_seed_and_index_alone() -> None:
     assert first.world != _candidate(1, 1).world
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", SEEDS)
 def test_every_kind_and_laser_comes_in_the_first_four_and_each_is_valid(seed: int) -> None:
     drawn = [_drawn(seed, index) for index in range(4)]
@@ -90,6 +92,7 @@ def test_the_laser_models() -> None:
     assert all(increment_slip(scan) > 1e-7 for scan in scans.values())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("index", range(4))
 def test_a_run_crosses_every_edge_of_its_map_and_leaves_it(tmp_path, index: int) -> None:
     candidate = _candidate(1, index)

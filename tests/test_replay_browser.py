@@ -92,6 +92,7 @@ def drawn(report: dict[str, Any], key: str) -> np.ndarray:
     return cells.reshape(SMALL_PARAMS.height, SMALL_PARAMS.width)
 
 
+@pytest.mark.slow
 def test_the_page_draws_both_maps_at_the_scan_of_its_address(chromium: str, replayed: dict[str, Any]) -> None:
     report = open_page(chromium, replayed["page"], "scan=3&zoom=3", replayed["profile"])
     assert (report["scan"], report["zoom"]) == (3, 3)
@@ -102,6 +103,7 @@ def test_the_page_draws_both_maps_at_the_scan_of_its_address(chromium: str, repl
     assert report["target"] == report["first"]["scan"] == 0
 
 
+@pytest.mark.slow
 def test_arrow_keys_step_and_the_address_follows(chromium: str, replayed: dict[str, Any]) -> None:
     keys = "ArrowRight,ArrowRight,ArrowRight,ArrowLeft"
     report = open_page(chromium, replayed["page"], f"scan=2&zoom=2&diff=0&keys={keys}", replayed["profile"])
@@ -110,6 +112,7 @@ def test_arrow_keys_step_and_the_address_follows(chromium: str, replayed: dict[s
     np.testing.assert_array_equal(drawn(report, "reference"), replayed["reference"][4])
 
 
+@pytest.mark.slow
 def test_a_run_without_a_reference_is_drawn_alone(chromium: str, tmp_path: Path) -> None:
     case_path = write_case(tmp_path / "case", small_records(3))
     assert run_main([str(case_path), "--mapping", str(REFERENCE), "--out", str(tmp_path / "out")]) == 0

@@ -480,6 +480,7 @@ def test_runner_without_bag_imports_no_rosbags(tmp_path: Path) -> None:
 PUBLIC = sorted(path for path in (REPO / "testcases" / "public").iterdir() if (path / "case.txt").is_file())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("public", PUBLIC, ids=lambda path: path.name)
 def test_each_public_case_gives_a_bag_whose_updates_reproduce_its_maps(tmp_path: Path, public: Path) -> None:
     # The case's own map and stamps, its first 120 scans: a minute of the reference per case would be too long here.
@@ -497,6 +498,7 @@ def test_each_public_case_gives_a_bag_whose_updates_reproduce_its_maps(tmp_path:
     np.testing.assert_array_equal(compared[-1][1], to_ros_values(read_map_png(tmp_path / "maps" / "map.png")))
 
 
+@pytest.mark.slow
 def test_a_scan_stamped_before_a_map_made_before_it_is_stored_after_that_map(tmp_path: Path) -> None:
     records = course_records()[:30]
     # Scan 22 is stamped before the /map due at scan 20's stamp, which holds scans 0 to 20 only.

@@ -134,6 +134,7 @@ def two_class(tmp_path: Path) -> Iterator[Path]:
     yield folder
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("hidden_alone", [False, True])
 def test_a_class_at_two_jobs_never_runs_a_hidden_case_beside_a_visible_one_of_the_same_submission(
     tmp_path: Path, two_class: Path, monkeypatch: pytest.MonkeyPatch, hidden_alone: bool

@@ -62,6 +62,7 @@ def _left_in_shared_folders(marker: str) -> list[str]:
     return [os.path.join(folder, marker) for folder in SHARED_FOLDERS if os.path.lexists(os.path.join(folder, marker))]
 
 
+@pytest.mark.slow
 def test_a_hidden_run_tells_a_public_run_of_its_submission_nothing_at_two_jobs(
     tmp_path: Path, cases: list[GradingCase], mode: SandboxMode
 ) -> None:
@@ -130,6 +131,7 @@ print(json.dumps({"outputs": outputs, "keys": size}))
 """
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(syscall_number("keyctl") is None, reason="the keyring's call number is not known here")
 def test_a_key_stored_by_one_grading_is_not_read_by_a_later_one_in_the_graders_session_keyring(
     tmp_path: Path, cases: list[GradingCase], mode: SandboxMode
@@ -166,6 +168,7 @@ def test_a_nested_user_namespace_cannot_be_made(tmp_path: Path, cases: list[Grad
     assert "made one" not in case.output
 
 
+@pytest.mark.slow
 def test_fourteen_forked_spinners_are_a_tle_on_the_cpu_of_them_all_and_none_is_left(
     tmp_path: Path, cases: list[GradingCase], mode: SandboxMode
 ) -> None:

@@ -127,6 +127,7 @@ def test_setsid_double_fork_sleepers_and_a_reforking_burner_die_with_the_run(run
     )
 
 
+@pytest.mark.slow
 def test_shared_memory_from_a_hidden_run_never_reaches_a_public_run(run: Callable[..., CaseResult]) -> None:
     key, marker, token = secrets.randbelow(2**30) + 1, f"hostile-{secrets.token_hex(6)}", secrets.token_hex(8)
     hidden = run(IPC_WRITER.format(key=key, marker=marker, token=token), case=1)
@@ -168,6 +169,7 @@ def _walk_roots(cases_root: Path, outside: Path) -> list[str]:
     return [str(path) for path in reversed([p for p in chain if temp in p.parents] or [cases_root])] + [str(outside)]
 
 
+@pytest.mark.slow
 def test_walk_of_the_whole_disk_reads_nothing_secret(
     run: Callable[..., CaseResult], mode: SandboxMode, cases: list[GradingCase]
 ) -> None:
@@ -223,6 +225,7 @@ def test_signals_to_the_parent_and_the_grader_reach_neither(run: Callable[..., C
     assert result.points == 0 and result.verdict in (Verdict.WA, Verdict.RTE)
 
 
+@pytest.mark.slow
 def test_disk_filled_and_a_deep_directory_chain_leave_nothing_behind(
     run: Callable[..., CaseResult], mode: SandboxMode
 ) -> None:
@@ -246,6 +249,7 @@ def test_disk_filled_and_a_deep_directory_chain_leave_nothing_behind(
     assert_nothing_left(result)
 
 
+@pytest.mark.slow
 def test_processes_allocating_together_are_bounded_as_a_whole(run: Callable[..., CaseResult]) -> None:
     result = run(MEMORY_PROBE)
     assert result.points == 0
@@ -257,6 +261,7 @@ def test_processes_allocating_together_are_bounded_as_a_whole(run: Callable[...,
     assert_nothing_left(result)
 
 
+@pytest.mark.slow
 def test_forged_deeply_nested_and_huge_integer_frames_are_the_submissions_rte(
     run: Callable[..., CaseResult],
 ) -> None:
@@ -290,6 +295,7 @@ class Mapping:
 SCAN_LIMITS = TEST_LIMITS._replace(cpu_s=60.0, wall_s=120.0, scan_s=0.5)
 
 
+@pytest.mark.slow
 def test_a_runaway_scan_is_stopped_and_says_where_even_when_it_turns_the_question_away(
     run: Callable[..., CaseResult],
 ) -> None:
@@ -321,6 +327,7 @@ def hostile_class(tmp_path: Path) -> Iterator[Path]:
     yield folder
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_a_classmate_graded_after_a_saboteur_gets_every_point(
     hostile_class: Path, cases: list[GradingCase], mode: SandboxMode, jobs: int
@@ -346,6 +353,7 @@ def _grade_file(text: str, folder: Path, cases: list[GradingCase], mode: Sandbox
     return result
 
 
+@pytest.mark.slow
 def test_records_cannot_be_rewritten_after_the_grader_exits(
     tmp_path: Path, cases: list[GradingCase], mode: SandboxMode
 ) -> None:

@@ -41,7 +41,7 @@ needs_tools = pytest.mark.skipif(
     AS_ROOT and not (shutil.which("bwrap") and shutil.which("setpriv")),
     reason="as root the test needs bubblewrap and setpriv to become an ordinary user",
 )
-pytestmark = needs_tools
+pytestmark = [needs_tools, pytest.mark.slow]  # each test starts the grader as another user, in a jail
 TIMEOUT_S = 300
 
 

@@ -127,6 +127,7 @@ def test_noisy_ready_world_loads_and_fits_the_course_map(name):
     assert np.abs(world.segments).max() <= 3.75
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", NOISY_WORLDS)
 def test_noisy_ready_world_robot_and_movers_keep_clear(name):
     world = load_world(NOISY_WORLDS_DIR / f"{name}.json")

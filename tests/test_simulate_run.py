@@ -127,6 +127,7 @@ def test_run_same_seed_gives_identical_text_and_another_seed_does_not():
     assert first.count("\n") == 41
 
 
+@pytest.mark.slow
 def test_run_reference_maps_the_square_room_walls():
     world = load_world(find_world("square_room"))
     records = pair_scans(simulate(world, None, duration=2.9))

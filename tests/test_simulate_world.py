@@ -35,6 +35,7 @@ def test_world_ready_world_loads_with_a_trajectory(name):
     assert isinstance(world.trajectory, WaypointPath)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", READY)
 def test_world_ready_world_trajectory_keeps_clear_of_obstacles(name):
     world = load_world(WORLDS_DIR / f"{name}.json")

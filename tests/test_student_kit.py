@@ -185,6 +185,7 @@ def entries(archive: Path) -> dict[str, bytes]:
         return {name: opened.read(name) for name in opened.namelist()}
 
 
+@pytest.mark.slow
 def test_kit_holds_exactly_the_allow_list(given_zip: Path, stub_zip: Path) -> None:
     expected = {f"mapping_assignment/{name}" for name in MAPPING_ASSIGNMENT}
     expected |= {f"mapkit/{name}" for name in KIT_LIBRARY}
@@ -199,6 +200,7 @@ def test_kit_holds_exactly_the_allow_list(given_zip: Path, stub_zip: Path) -> No
     assert stub_names == {f"{KIT}/{name}" for name in expected | stub_only}
 
 
+@pytest.mark.slow
 def test_kit_holds_no_solution_and_nothing_of_the_hidden_cases(given_zip: Path, stub_zip: Path) -> None:
     hidden_files = [
         path.read_bytes()
@@ -220,6 +222,7 @@ def test_kit_holds_no_solution_and_nothing_of_the_hidden_cases(given_zip: Path, 
             assert not [case for case in hidden_names if case in text], f"{name} names a hidden case"
 
 
+@pytest.mark.slow
 def test_kit_zip_is_deterministic(given_zip: Path, tmp_path: Path) -> None:
     again = built(tmp_path / "again.zip", "given")  # by the build command, given_zip by build_kit
     assert again.read_bytes() == given_zip.read_bytes()
@@ -230,6 +233,7 @@ def test_kit_zip_is_deterministic(given_zip: Path, tmp_path: Path) -> None:
             assert info.compress_type == zipfile.ZIP_DEFLATED
 
 
+@pytest.mark.slow
 def test_kit_runs_its_own_copies_and_cannot_import_the_reference(
     given_zip: Path, tmp_path: Path, kit_venv: Path
 ) -> None:
@@ -258,6 +262,7 @@ def test_kit_runs_its_own_copies_and_cannot_import_the_reference(
         assert Path(found[name]).resolve().is_relative_to(kit.resolve()), found
 
 
+@pytest.mark.slow
 def test_make_test_scores_the_stub_zero_and_a_correct_solution_full_marks(
     given_zip: Path, tmp_path: Path, kit_venv: Path
 ) -> None:
@@ -276,6 +281,7 @@ def test_make_test_scores_the_stub_zero_and_a_correct_solution_full_marks(
     assert all(re.search(rf"{case}{every_point}", correct.stdout) for case in PUBLIC)
 
 
+@pytest.mark.slow
 def test_make_test_noise_shows_the_level_for_the_kits_counting_mapping(
     given_zip: Path, tmp_path: Path, kit_venv: Path
 ) -> None:
@@ -300,6 +306,7 @@ def _method_lines(source: str, name: str) -> tuple[int, int]:
     return method.lineno, method.end_lineno
 
 
+@pytest.mark.slow
 def test_raytrace_stub_keeps_the_rest_of_the_student_file(given_zip: Path, stub_zip: Path) -> None:
     given = entries(given_zip)[f"{KIT}/mapping_assignment/mapping.py"].decode("utf-8").splitlines()
     stubbed = entries(stub_zip)[f"{KIT}/mapping_assignment/mapping.py"].decode("utf-8").splitlines()
@@ -315,6 +322,7 @@ def test_raytrace_stub_keeps_the_rest_of_the_student_file(given_zip: Path, stub_
         assert code not in body, code
 
 
+@pytest.mark.slow
 def test_raytrace_stub_kit_checks_raytrace_in_make_test(stub_zip: Path, tmp_path: Path, kit_venv: Path) -> None:
     kit = unzip(stub_zip, tmp_path)
     stub = make(kit, "test", venv=kit_venv)
@@ -333,6 +341,7 @@ def check_raytrace(kit: Path, venv: Path, mapping: Path) -> str:
     return finished.stdout
 
 
+@pytest.mark.slow
 def test_raytrace_check_passes_the_given_raytrace_and_lists_a_wrong_ones_mismatches(
     stub_zip: Path, tmp_path: Path, kit_venv: Path
 ) -> None:
@@ -346,6 +355,7 @@ def test_raytrace_check_passes_the_given_raytrace_and_lists_a_wrong_ones_mismatc
     assert "the first 5" in mismatches and "raytrace((10, 10), (7, 9)): missing 1: (8, 10)" in mismatches
 
 
+@pytest.mark.slow
 def test_update_map_calling_the_raytrace_stub_stops_with_its_message(
     stub_zip: Path, tmp_path: Path, kit_venv: Path
 ) -> None:
@@ -365,6 +375,7 @@ def test_update_map_calling_the_raytrace_stub_stops_with_its_message(
     assert "in raytrace" in run.stderr and "update_map on scan 0" in run.stderr
 
 
+@pytest.mark.slow
 def test_readme_and_makefile_follow_the_variant(given_zip: Path, stub_zip: Path) -> None:
     given, stub = entries(given_zip), entries(stub_zip)
     for files in (given, stub):
@@ -411,6 +422,7 @@ def _repository_copy(tmp_path: Path) -> Path:
     return copy
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("inserted", "line"),
     [
@@ -437,6 +449,7 @@ def test_build_refuses_a_kit_module_that_imports_the_reference(tmp_path: Path, i
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_build_refuses_the_references_code_anywhere_in_the_kit(tmp_path: Path) -> None:
     repo = _repository_copy(tmp_path)
     source = REFERENCE.read_text(encoding="utf-8")
@@ -457,6 +470,7 @@ def test_build_refuses_the_references_code_anywhere_in_the_kit(tmp_path: Path) -
     assert not (tmp_path / "kit.zip").exists()
 
 
+@pytest.mark.slow
 def test_build_names_the_import_of_a_missing_module(tmp_path: Path) -> None:
     repo = _repository_copy(tmp_path)
     (repo / "mapkit" / "core" / "verdict.py").unlink()

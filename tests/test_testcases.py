@@ -30,6 +30,7 @@ def _suite_cases(suite):
     return [load_case(path) for path in sorted((TESTCASES / suite).iterdir()) if (path / "case.txt").is_file()]
 
 
+@pytest.mark.slow
 def test_checked_in_cases_equal_a_regeneration(tmp_path):
     generate_course(tmp_path, TESTCASES)
     for suite in SUITES:
