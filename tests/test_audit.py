@@ -66,6 +66,7 @@ def audited(testcases: Path):
     return matrix, find_findings(matrix.cases, matrix.rows)
 
 
+@pytest.mark.slow
 def test_audit_matrix_says_what_each_case_costs_each_mistake(audited) -> None:
     matrix, _ = audited
     assert [(case.name, case.hidden) for case in matrix.cases] == [("edge_room", False), ("max_range_reading", True)]
@@ -79,6 +80,7 @@ def test_audit_matrix_says_what_each_case_costs_each_mistake(audited) -> None:
     assert matrix.control.name == CONTROL and all(o.verdict == "AC" for o in matrix.control.outcomes)
 
 
+@pytest.mark.slow
 def test_audit_findings_flag_the_uncaught_the_hidden_only_and_the_public_share(audited) -> None:
     _, findings = audited
     assert findings.uncaught == ("bearing_without_angle_min",)
@@ -89,6 +91,7 @@ def test_audit_findings_flag_the_uncaught_the_hidden_only_and_the_public_share(a
     assert findings.failed
 
 
+@pytest.mark.slow
 def test_audit_files_hold_the_matrix_and_the_findings(audited, tmp_path: Path) -> None:
     matrix, findings = audited
     markdown, document = write_audit(tmp_path / "out", matrix, findings)

@@ -105,6 +105,7 @@ def test_stdout_flood_is_stopped_and_cut(grade: Callable[[Path], CaseResult]) ->
     assert re.match(summary, result.output), result.output
 
 
+@pytest.mark.slow
 def test_tle_by_cpu_and_by_wall_time_say_which(grade: Callable[[Path], CaseResult]) -> None:
     spinning = grade(GOLDEN / "time_limit_exceeded" / "infinite_loop.py")
     sleeping = grade(GOLDEN / "time_limit_exceeded" / "long_sleep.py")
@@ -146,6 +147,7 @@ class Mapping:
 SCAN_LIMITS = TEST_LIMITS._replace(cpu_s=60.0, wall_s=120.0, scan_s=0.5)
 
 
+@pytest.mark.slow
 def test_a_runaway_scan_is_stopped_at_its_own_limit_naming_the_students_line(
     cases: list[GradingCase], tmp_path: Path
 ) -> None:

@@ -249,6 +249,7 @@ def test_full_hints_ship_the_repositorys_step_by_step_text(
         assert "one list of seven steps" in readme
 
 
+@pytest.mark.slow
 def test_the_course_texts_are_the_only_difference_between_the_levels(
     given_course: dict[str, bytes], given_full: dict[str, bytes]
 ) -> None:
