@@ -115,7 +115,9 @@ check: lint typecheck
 	$(PY) -m ruff format --check .
 	$(PY) -m pytest -n 2 --dist loadfile
 
-# The suite less the tests marked slow (.ci/run runs it on Python 3.10 too).
+# The tests without the slow ones (kit builds, whole cases graded, sandboxes that wait out limits): under a minute.
+# .ci/run runs it on Python 3.10 too.
+.PHONY: test-fast
 test-fast: $(INSTALLED)
 	$(PY) -m pytest -n 2 --dist loadfile -m "not slow"
 

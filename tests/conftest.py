@@ -1,8 +1,11 @@
-"""Fixtures shared by the kit's tests: paths, the course data, small cases."""
+"""Fixtures shared by the kit's tests: paths, the course data, small cases, the student kits; the files' order."""
 
 from __future__ import annotations
 
+import fcntl
 import math
+import os
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +18,48 @@ OFFICIAL = REPO.parent / "shared" / "dd2410"
 REFERENCE = REPO / "mapkit" / "reference" / "mapping.py"
 STUB = REPO / "mapping_assignment" / "mapping.py"
 STAGES = (1, 2, 3, 4)
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """The files with the most slow tests first, each file's tests in their own order.
+
+    ``make check`` runs ``--dist loadfile`` (with ``--no-loadscope-reorder``, see pyproject.toml): a worker takes
+    a whole file, in this order. A long file handed out last would keep one worker busy while the other idles;
+    handed out first, the quick files fill in around it.
+    """
+    slow: dict[Path, int] = {}
+    for item in items:
+        slow[item.path] = slow.get(item.path, 0) + (item.get_closest_marker("slow") is not None)
+    rank = {path: (-count, place) for place, (path, count) in enumerate(slow.items())}
+    items.sort(key=lambda item: rank[item.path])  # stable: a file's tests keep their order
+
+
+@pytest.fixture(scope="session")
+def shipped_kit(tmp_path_factory: pytest.TempPathFactory) -> Callable[[str, str], Path]:
+    """``shipped_kit(raytrace, hints)``: the student kit of this repository, built once for the whole run.
+
+    The zips are deterministic (tests/test_student_kit.py checks a rebuild against this one), so every test
+    file shares them; under xdist the workers share them too, through the run's temporary folder, one
+    building while the others wait for it.
+    """
+    from mapkit.student_kit.build import build_kit
+
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent  # the run's folder, above each worker's own
+    folder = root / "shipped_kits"
+    folder.mkdir(exist_ok=True)
+
+    def kit(raytrace: str = "given", hints: str = "course") -> Path:
+        path = folder / f"{raytrace}_{hints}.zip"
+        with open(folder / f"{raytrace}_{hints}.lock", "w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            if not path.exists():
+                report = build_kit(raytrace, path, REPO, hints)  # type: ignore[arg-type]
+                assert (report.raytrace, report.hints) == (raytrace, hints)
+        return path
+
+    return kit
 
 
 @pytest.fixture

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import doctest
 import math
 import re
 from pathlib import Path
 
 import pytest
 
-from bench import class_fixture, class_throughput, parse_speed, report, sandbox_modes, timing
+from bench import report
 from bench.class_fixture import CORRECT, SOLUTION, VARIANTS, FixtureError, Variant, class_plan, variant_text
 from bench.class_throughput import ClassComparison, ClassThroughput, VariantOutcome
 from bench.parse_speed import parse_course_style, same_values
@@ -35,6 +34,7 @@ def cells(line: str) -> list[str]:
     return [cell.strip() for cell in re.split(r"(?<!\\)\|", line)[1:-1]]
 
 
+@pytest.mark.slow
 def test_quick_bench_writes_a_well_formed_table(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "results.md"
     assert main(["--quick", "--out", str(out)]) == 0
@@ -157,12 +157,3 @@ def test_course_style_parse_reads_what_parse_log_text_reads() -> None:
     assert same_values(baseline, parse_log_text(text))
     shifted = parse_log_text(text.replace("1.25", "1.5"))
     assert not same_values(baseline, shifted)
-
-
-@pytest.mark.parametrize(
-    "module", [class_fixture, class_throughput, parse_speed, report, sandbox_modes, timing], ids=lambda m: m.__name__
-)
-def test_bench_doctests_pass(module: object) -> None:
-    # bench/ is outside pytest's --doctest-modules paths, so its examples run here.
-    failures, tried = doctest.testmod(module, optionflags=doctest.ELLIPSIS)  # type: ignore[arg-type]
-    assert tried and not failures

@@ -61,7 +61,14 @@ def test_every_golden_folder_is_a_verdict() -> None:
     assert GOLDEN_FILES and {path.parent.name for path in GOLDEN_FILES} <= set(FOLDER_VERDICTS)
 
 
-@pytest.mark.parametrize("path", GOLDEN_FILES, ids=lambda path: f"{path.parent.name}/{path.stem}")
+# The time limit's submissions wait out the limits: slow; the others are quick.
+GOLDEN_PARAMS = [
+    pytest.param(path, marks=pytest.mark.slow) if path.parent.name == "time_limit_exceeded" else path
+    for path in GOLDEN_FILES
+]
+
+
+@pytest.mark.parametrize("path", GOLDEN_PARAMS, ids=lambda path: f"{path.parent.name}/{path.stem}")
 def test_golden_submission_gets_its_verdict_and_no_point(path: Path, grade: Callable[[Path], CaseResult]) -> None:
     result = grade(path)
     assert result.verdict is FOLDER_VERDICTS[path.parent.name], result.message
@@ -97,6 +104,7 @@ def test_stdout_flood_is_stopped_and_cut(grade: Callable[[Path], CaseResult]) ->
     assert re.match(summary, result.output), result.output
 
 
+@pytest.mark.slow
 def test_tle_by_cpu_and_by_wall_time_say_which(grade: Callable[[Path], CaseResult]) -> None:
     spinning = grade(GOLDEN / "time_limit_exceeded" / "infinite_loop.py")
     sleeping = grade(GOLDEN / "time_limit_exceeded" / "long_sleep.py")
@@ -138,6 +146,7 @@ class Mapping:
 SCAN_LIMITS = TEST_LIMITS._replace(cpu_s=60.0, wall_s=120.0, scan_s=0.5)
 
 
+@pytest.mark.slow
 def test_a_runaway_scan_is_stopped_at_its_own_limit_naming_the_students_line(
     cases: list[GradingCase], tmp_path: Path
 ) -> None:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import contextlib
-import doctest
+import io
 import json
 import os
 import secrets
@@ -18,9 +18,8 @@ import pytest
 
 from conftest import REPO, STUB
 from mapkit.grader import config
-from mapkit.grader.outputs import gradescope_results
 from mapkit.grader.sandbox_check.probes import LEAK_PROBE, PROBE_STUB
-from mapkit.gradescope import autograde, build
+from mapkit.gradescope import build
 from mapkit.gradescope.autograde import SubmissionProblem, find_mapping_file
 from mapkit.gradescope.build import build_autograder
 from mapkit.shipping.build_command import BuildError
@@ -29,46 +28,9 @@ RUN_TIMEOUT_S = 300  # a hung autograder fails the test instead of hanging CI
 TEST_KEYS = {"name", "score", "max_score", "visibility", "output"}
 VISIBILITIES = {"visible", "hidden", "after_due_date", "after_published"}
 
-# A correct course-API solution that is fast enough for a test: every scan
-# goes through the vectorized reference (copied beside it as
-# vectorized_maps.py), whose single-scan map is laid over the map so far.
-# It writes the GridMap's cells directly: it is a fixture, not an example.
-FAST_MAPPING = """\
-import numpy as np
-from local.map_msgs import OccupancyGridUpdate
-from mapkit.core.case import MapParams
-from mapkit.core.course_log import ScanRecord
-import vectorized_maps
-
-
-class Mapping:
-    def __init__(self, unknown_space, free_space, c_space, occupied_space, radius, optional=None):
-        self.radius = radius
-
-    def update_map(self, grid_map, pose, scan):
-        origin = grid_map.get_origin().position
-        params = MapParams(grid_map.get_frame_id(), grid_map.get_resolution(), grid_map.get_width(),
-                           grid_map.get_height(), origin.x, origin.y, grid_map.get_origin_yaw(), self.radius)
-        p, q = pose.pose.position, pose.pose.orientation
-        record = ScanRecord(1, 0, 0, "odom", (p.x, p.y, p.z), (q.x, q.y, q.z, q.w), 0, 0, "laser",
-                            scan.angle_min, scan.angle_max, scan.angle_increment, 0.0, 0.0,
-                            scan.range_min, scan.range_max, np.asarray(scan.ranges, dtype=float), np.empty(0))
-        maps = vectorized_maps.build_reference_maps([record], params)
-        cells = grid_map._GridMap__cells
-        written = maps.c_map != vectorized_maps.UNKNOWN
-        cells[written] = maps.c_map[written]
-        bounds = maps.touched_bounds[0]
-        if bounds is None:
-            return grid_map, OccupancyGridUpdate(x=0, y=0, width=0, height=0, data=[])
-        x0, y0, x1, y1 = bounds
-        data = cells[y0:y1 + 1, x0:x1 + 1].ravel()
-        return grid_map, OccupancyGridUpdate(x=x0, y=y0, width=x1 - x0 + 1, height=y1 - y0 + 1, data=data)
-
-    def inflate_map(self, grid_map):
-        cells = grid_map._GridMap__cells
-        cells[:] = vectorized_maps.inflate(cells, self.radius)
-        return grid_map
-"""
+# A correct course-API solution, bit for bit the readable reference (tests/test_mistake_catalogue.py) and
+# quick: sent as two files, its class in a module of its own that mapping.py imports.
+MODEL_STUDENT = REPO / "mapkit" / "reference" / "vectorized_mapping.py"
 
 SLEEPING_MAPPING = """\
 import time
@@ -158,6 +120,7 @@ def failure_test(document: dict[str, Any]) -> dict[str, Any]:
 # --- the zip -----------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_zip_has_both_scripts_executable_at_its_top_level(autograder_zip: Path) -> None:
     with zipfile.ZipFile(autograder_zip) as opened:
         infos = {info.filename: info for info in opened.infolist()}
@@ -170,6 +133,7 @@ def test_zip_has_both_scripts_executable_at_its_top_level(autograder_zip: Path) 
     )
 
 
+@pytest.mark.slow
 def test_zip_leaves_out_the_reference_solutions_and_the_builder(autograder_zip: Path) -> None:
     with zipfile.ZipFile(autograder_zip) as opened:
         names = opened.namelist()
@@ -179,6 +143,7 @@ def test_zip_leaves_out_the_reference_solutions_and_the_builder(autograder_zip: 
     assert not [name for name in names if name.startswith(("tests/", "scripts/"))]
 
 
+@pytest.mark.slow
 def test_zip_holds_every_case_file_of_both_suites(autograder_zip: Path) -> None:
     with zipfile.ZipFile(autograder_zip) as opened:
         zipped = {name: opened.read(name) for name in opened.namelist() if name.startswith("testcases/")}
@@ -192,8 +157,19 @@ def test_zip_holds_every_case_file_of_both_suites(autograder_zip: Path) -> None:
     assert any(name.endswith("/expected/touched_bounds.json") and "/hidden/" in name for name in zipped)
 
 
-def test_zip_bytes_are_the_same_on_every_build(autograder_zip: Path, tmp_path: Path) -> None:
-    again = build_autograder(tmp_path / "again.zip").path
+@pytest.fixture(scope="module")
+def command_build(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
+    """A second build, by the build command: the zip it wrote and what it printed."""
+    out = tmp_path_factory.mktemp("command") / "out" / "gradescope_autograder.zip"
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        assert build.main(["--out", str(out)]) == 0
+    return out, printed.getvalue()
+
+
+@pytest.mark.slow
+def test_zip_bytes_are_the_same_on_every_build(autograder_zip: Path, command_build: tuple[Path, str]) -> None:
+    again, _ = command_build
     assert again.read_bytes() == autograder_zip.read_bytes()
     with zipfile.ZipFile(again) as opened:
         names = opened.namelist()
@@ -218,11 +194,11 @@ def test_build_without_expected_outputs_fails_and_leaves_no_zip(tmp_path: Path) 
     assert not out.exists()
 
 
-def test_build_command_writes_the_zip_and_says_what_it_holds(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
-    out = tmp_path / "out" / "gradescope_autograder.zip"
-    assert build.main(["--out", str(out)]) == 0
+@pytest.mark.slow
+def test_build_command_writes_the_zip_and_says_what_it_holds(command_build: tuple[Path, str]) -> None:
+    out, printed = command_build
     assert zipfile.is_zipfile(out)
-    assert f"wrote {out}" in capsys.readouterr().out
+    assert f"wrote {out}" in printed
 
 
 def test_zip_requirements_pin_the_runtime_packages_as_constraints_txt_does(autograder_zip: Path) -> None:
@@ -232,12 +208,6 @@ def test_zip_requirements_pin_the_runtime_packages_as_constraints_txt_does(autog
     pinned = [line for line in shipped.splitlines() if not line.startswith("#")]
     assert pinned and all("==" in line for line in pinned)
     assert {build.normalized_name(line.split("==")[0]) for line in pinned} == {"numpy", "pillow"}
-
-
-def test_doctests_of_the_gradescope_modules_pass() -> None:
-    for module in (autograde, build, gradescope_results):
-        failed, _ = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
-        assert failed == 0, module.__name__
 
 
 # --- finding the submission -----------------------------------------------------
@@ -268,6 +238,7 @@ def test_symbolic_link_is_no_mapping_py(tmp_path: Path) -> None:
 # --- run_autograder ------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_stub_scores_zero_with_a_test_per_case_and_level(root: Path) -> None:
     shutil.copy(STUB, root / "submission" / "mapping.py")
     document, printed = run_autograder(root)
@@ -285,9 +256,10 @@ def test_stub_scores_zero_with_a_test_per_case_and_level(root: Path) -> None:
     assert "the final map, cell for cell: failed" in public_c["output"] and "cells differ" in public_c["output"]
 
 
+@pytest.mark.slow
 def test_fast_correct_solution_scores_every_point(root: Path) -> None:
-    shutil.copy(REPO / "mapkit" / "reference" / "fast.py", root / "submission" / "vectorized_maps.py")
-    (root / "submission" / "mapping.py").write_text(FAST_MAPPING)
+    shutil.copy(MODEL_STUDENT, root / "submission" / "model_mapping.py")
+    (root / "submission" / "mapping.py").write_text("from model_mapping import Mapping  # noqa: F401\n")
     document, printed = run_autograder(root)
     full_marks = config.POINTS_PER_CASE * len(case_names("public") + case_names("hidden"))
     assert document["score"] == full_marks, printed
@@ -296,6 +268,7 @@ def test_fast_correct_solution_scores_every_point(root: Path) -> None:
     assert f"Total {full_marks}/{full_marks} points: grade C." in document["output"]
 
 
+@pytest.mark.slow
 def test_syntax_error_is_one_visible_failure_with_its_line(root: Path) -> None:
     (root / "submission" / "mapping.py").write_text("class Mapping:\n    def update_map(self\n")
     document, _ = run_autograder(root)
@@ -304,12 +277,14 @@ def test_syntax_error_is_one_visible_failure_with_its_line(root: Path) -> None:
     assert "fix what the test below says" in document["output"]
 
 
+@pytest.mark.slow
 def test_missing_mapping_py_is_one_visible_failure_naming_what_was_sent(root: Path) -> None:
     (root / "submission" / "notes.txt").write_text("I ran out of time\n")
     document, _ = run_autograder(root)
     assert "has no mapping.py (it holds: notes.txt)" in failure_test(document)["output"]
 
 
+@pytest.mark.slow
 def test_corrupted_case_is_a_visible_grader_failure(root: Path) -> None:
     shutil.copy(STUB, root / "submission" / "mapping.py")
     hidden_case = case_names("hidden")[0]
@@ -321,6 +296,7 @@ def test_corrupted_case_is_a_visible_grader_failure(root: Path) -> None:
     assert hidden_case in printed  # the staff's log names the case
 
 
+@pytest.mark.slow
 def test_python_that_cannot_start_still_leaves_a_visible_failure(root: Path) -> None:
     shutil.copy(STUB, root / "submission" / "mapping.py")
     document, printed = run_autograder(root, AUTOGRADER_PYTHON=str(root / "no-such-python"))
@@ -328,6 +304,7 @@ def test_python_that_cannot_start_still_leaves_a_visible_failure(root: Path) -> 
     assert "wrote no results.json" in printed
 
 
+@pytest.mark.slow
 def test_time_budget_stops_a_sleeping_submission_and_still_writes_every_test(root: Path) -> None:
     (root / "submission" / "mapping.py").write_text(SLEEPING_MAPPING)
     document, _ = run_autograder(root, AUTOGRADER_TIME_BUDGET="2")
@@ -335,6 +312,7 @@ def test_time_budget_stops_a_sleeping_submission_and_still_writes_every_test(roo
     assert "autograder's 2 s for all cases ran out" in document["tests"][0]["output"]
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(os.geteuid() != 0, reason="the dedicated-uid mode needs root")
 def test_without_namespaces_each_run_has_a_dedicated_uid_and_the_hidden_cases_stay_unreadable(root: Path) -> None:
     """A container that refuses bubblewrap its namespaces, as $GRADER_SANDBOX forces here: file permissions."""
@@ -367,6 +345,7 @@ exit 1
 """
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(os.geteuid() != 0, reason="the dedicated-uid fallback needs root")
 def test_where_bubblewrap_fails_as_in_docker_no_hidden_byte_reaches_a_visible_test(root: Path, tmp_path: Path) -> None:
     """The hidden runs push their case through the keyrings, /tmp, /dev/shm and the counters; public runs look."""

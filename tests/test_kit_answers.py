@@ -1,7 +1,8 @@
 """The student kit must not give the answer away: no working raytrace in the RAYTRACE=stub kit, two hint levels.
 
-Each variant is built once per module (``build_kit`` in this process, a few
-seconds each); the build of a repository copy with a planted raytrace runs
+Each variant is built once for the whole run (``shipped_kit`` in conftest.py:
+``build_kit`` in this process, a few seconds each, shared with the other
+test files); the build of a repository copy with a planted raytrace runs
 the command line, as ``make student-kit`` does.
 """
 
@@ -14,12 +15,13 @@ import subprocess
 import sys
 import textwrap
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
 from conftest import REFERENCE, REPO, STUB
-from mapkit.student_kit.build import PROBE_SEGMENTS, build_kit
+from mapkit.student_kit.build import PROBE_SEGMENTS
 from mapkit.student_kit.hint_levels import COURSE_DOCSTRINGS
 from mapkit.student_kit.raytrace_cases import DEFAULT_SEGMENTS, segments
 from mapkit.student_kit.raytrace_check import Traversal, parse_segments
@@ -67,32 +69,29 @@ COURSE_RULES = (
 FULL_ONLY = ("robot_x + r * cos(bearing)", "x = int((point_x - origin_x) / resolution)", "Step by step:")
 
 
-def _build(tmp_path_factory: pytest.TempPathFactory, raytrace: str, hints: str) -> dict[str, bytes]:
-    out = tmp_path_factory.mktemp(f"{raytrace}_{hints}") / "kit.zip"
-    report = build_kit(raytrace, out, REPO, hints)  # type: ignore[arg-type]
-    assert (report.raytrace, report.hints) == (raytrace, hints)
-    with zipfile.ZipFile(out) as opened:
+def _build(shipped_kit: Callable[[str, str], Path], raytrace: str, hints: str) -> dict[str, bytes]:
+    with zipfile.ZipFile(shipped_kit(raytrace, hints)) as opened:
         return {name: opened.read(name) for name in opened.namelist()}
 
 
 @pytest.fixture(scope="module")
-def given_course(tmp_path_factory: pytest.TempPathFactory) -> dict[str, bytes]:
-    return _build(tmp_path_factory, "given", "course")
+def given_course(shipped_kit: Callable[[str, str], Path]) -> dict[str, bytes]:
+    return _build(shipped_kit, "given", "course")
 
 
 @pytest.fixture(scope="module")
-def given_full(tmp_path_factory: pytest.TempPathFactory) -> dict[str, bytes]:
-    return _build(tmp_path_factory, "given", "full")
+def given_full(shipped_kit: Callable[[str, str], Path]) -> dict[str, bytes]:
+    return _build(shipped_kit, "given", "full")
 
 
 @pytest.fixture(scope="module")
-def stub_course(tmp_path_factory: pytest.TempPathFactory) -> dict[str, bytes]:
-    return _build(tmp_path_factory, "stub", "course")
+def stub_course(shipped_kit: Callable[[str, str], Path]) -> dict[str, bytes]:
+    return _build(shipped_kit, "stub", "course")
 
 
 @pytest.fixture(scope="module")
-def stub_full(tmp_path_factory: pytest.TempPathFactory) -> dict[str, bytes]:
-    return _build(tmp_path_factory, "stub", "full")
+def stub_full(shipped_kit: Callable[[str, str], Path]) -> dict[str, bytes]:
+    return _build(shipped_kit, "stub", "full")
 
 
 def _in_kit(files: dict[str, bytes]) -> dict[str, bytes]:
@@ -110,6 +109,7 @@ def _docstring(source: str, name: str) -> str:
     return ast.get_docstring(method, clean=False) or ""
 
 
+@pytest.mark.slow
 def test_the_stub_kits_check_ships_segments_as_data_with_the_course_cells(stub_course: dict[str, bytes]) -> None:
     check = stub_course[f"{KIT}/mapping_assignment/raytrace_check.py"].decode("utf-8")
     assert "def course_raytrace" not in check and "error = dx - dy" not in check
@@ -121,6 +121,7 @@ def test_the_stub_kits_check_ships_segments_as_data_with_the_course_cells(stub_c
     assert all(list(t.expected) == raytrace(t.start, t.end) for t in traversals)
 
 
+@pytest.mark.slow
 def test_no_function_of_either_stub_kit_passes_the_specification(
     stub_course: dict[str, bytes], stub_full: dict[str, bytes]
 ) -> None:
@@ -131,6 +132,7 @@ def test_no_function_of_either_stub_kit_passes_the_specification(
         assert working_raytraces(kit, _traversals(files)) == []
 
 
+@pytest.mark.slow
 def test_the_probe_finds_a_raytrace_as_function_method_staticmethod_or_classmethod(
     stub_course: dict[str, bytes],
 ) -> None:
@@ -165,6 +167,7 @@ def test_the_probe_finds_a_raytrace_as_function_method_staticmethod_or_classmeth
     assert all(leak.startswith("mapkit/grader/outputs/table.py:") and "working raytrace" in leak for leak in leaks)
 
 
+@pytest.mark.slow
 def test_the_probe_survives_a_function_that_never_returns(stub_course: dict[str, bytes]) -> None:
     kit = _in_kit(stub_course)
     kit["mapkit/grader/outputs/table.py"] += b"\n\ndef spins(a, b):\n    while True:\n        pass\n"
@@ -179,6 +182,7 @@ def _repository_copy(tmp_path: Path) -> Path:
     return copy
 
 
+@pytest.mark.slow
 def test_build_refuses_a_renamed_raytrace_naming_file_and_function(tmp_path: Path) -> None:
     repo = _repository_copy(tmp_path)
     feedback = repo / "mapkit" / "grader" / "outputs" / "feedback.py"
@@ -211,6 +215,7 @@ def test_build_refuses_a_renamed_raytrace_naming_file_and_function(tmp_path: Pat
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_course_hints_keep_the_course_wording_and_state_the_grading_rules(
     given_course: dict[str, bytes], stub_course: dict[str, bytes]
 ) -> None:
@@ -231,6 +236,7 @@ def test_course_hints_keep_the_course_wording_and_state_the_grading_rules(
         assert "`int()`, which truncates" in readme and "row-major" in readme
 
 
+@pytest.mark.slow
 def test_full_hints_ship_the_repositorys_step_by_step_text(
     given_full: dict[str, bytes], stub_full: dict[str, bytes]
 ) -> None:
@@ -243,6 +249,7 @@ def test_full_hints_ship_the_repositorys_step_by_step_text(
         assert "one list of seven steps" in readme
 
 
+@pytest.mark.slow
 def test_the_course_texts_are_the_only_difference_between_the_levels(
     given_course: dict[str, bytes], given_full: dict[str, bytes]
 ) -> None:

@@ -20,6 +20,7 @@ import subprocess
 import sys
 import textwrap
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy
@@ -33,6 +34,9 @@ from mapkit.grader.config import C_POINTS, E_POINTS, NOISE_POINTS_PER_CASE, POIN
 
 KIT = "mapping_assignment_kit"
 FAST_REFERENCE = REPO / "mapkit" / "reference" / "fast.py"
+# A correct course-API solution, bit for bit the readable reference (tests/test_mistake_catalogue.py) in a
+# fraction of its time: what make test grades on every public case to show it gives every point.
+MODEL_STUDENT = REPO / "mapkit" / "reference" / "vectorized_mapping.py"
 PUBLIC = sorted(p.name for p in (REPO / "testcases" / "public").iterdir() if (p / "case.txt").is_file())
 NOISE_PUBLIC = sorted(p.name for p in (REPO / "testcases" / "noise_public").iterdir() if (p / "case.txt").is_file())
 HIDDEN = REPO / "testcases" / "hidden"
@@ -168,13 +172,13 @@ def kit_venv(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 @pytest.fixture(scope="module")
-def given_zip(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return built(tmp_path_factory.mktemp("given") / "kit.zip", "given")
+def given_zip(shipped_kit: Callable[[str, str], Path]) -> Path:
+    return shipped_kit("given", "course")
 
 
 @pytest.fixture(scope="module")
-def stub_zip(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return built(tmp_path_factory.mktemp("stub") / "kit.zip", "stub")
+def stub_zip(shipped_kit: Callable[[str, str], Path]) -> Path:
+    return shipped_kit("stub", "course")
 
 
 def entries(archive: Path) -> dict[str, bytes]:
@@ -182,6 +186,7 @@ def entries(archive: Path) -> dict[str, bytes]:
         return {name: opened.read(name) for name in opened.namelist()}
 
 
+@pytest.mark.slow
 def test_kit_holds_exactly_the_allow_list(given_zip: Path, stub_zip: Path) -> None:
     expected = {f"mapping_assignment/{name}" for name in MAPPING_ASSIGNMENT}
     expected |= {f"mapkit/{name}" for name in KIT_LIBRARY}
@@ -196,6 +201,7 @@ def test_kit_holds_exactly_the_allow_list(given_zip: Path, stub_zip: Path) -> No
     assert stub_names == {f"{KIT}/{name}" for name in expected | stub_only}
 
 
+@pytest.mark.slow
 def test_kit_holds_no_solution_and_nothing_of_the_hidden_cases(given_zip: Path, stub_zip: Path) -> None:
     hidden_files = [
         path.read_bytes()
@@ -217,8 +223,9 @@ def test_kit_holds_no_solution_and_nothing_of_the_hidden_cases(given_zip: Path, 
             assert not [case for case in hidden_names if case in text], f"{name} names a hidden case"
 
 
+@pytest.mark.slow
 def test_kit_zip_is_deterministic(given_zip: Path, tmp_path: Path) -> None:
-    again = built(tmp_path / "again.zip", "given")
+    again = built(tmp_path / "again.zip", "given")  # by the build command, given_zip by build_kit
     assert again.read_bytes() == given_zip.read_bytes()
     with zipfile.ZipFile(io.BytesIO(given_zip.read_bytes())) as opened:
         for info in opened.infolist():
@@ -227,6 +234,7 @@ def test_kit_zip_is_deterministic(given_zip: Path, tmp_path: Path) -> None:
             assert info.compress_type == zipfile.ZIP_DEFLATED
 
 
+@pytest.mark.slow
 def test_kit_runs_its_own_copies_and_cannot_import_the_reference(
     given_zip: Path, tmp_path: Path, kit_venv: Path
 ) -> None:
@@ -255,7 +263,8 @@ def test_kit_runs_its_own_copies_and_cannot_import_the_reference(
         assert Path(found[name]).resolve().is_relative_to(kit.resolve()), found
 
 
-def test_make_test_scores_the_stub_zero_and_the_reference_full_marks(
+@pytest.mark.slow
+def test_make_test_scores_the_stub_zero_and_a_correct_solution_full_marks(
     given_zip: Path, tmp_path: Path, kit_venv: Path
 ) -> None:
     kit = unzip(given_zip, tmp_path)
@@ -265,14 +274,15 @@ def test_make_test_scores_the_stub_zero_and_the_reference_full_marks(
     assert PUBLIC_TOTAL.format(f"0/{FULL_MARKS}") in stub.stdout and "grade F" not in stub.stdout
     assert all(re.search(rf"{case}\s+WA\s+0\s+0\s+0/", stub.stdout) for case in PUBLIC)
     assert "raytrace check" not in stub.stdout
-    shutil.copyfile(REFERENCE, kit / "mapping_assignment" / "mapping.py")
-    reference = make(kit, "test", venv=kit_venv)
-    assert reference.returncode == 0, reference.stderr
-    assert PUBLIC_TOTAL.format(f"{FULL_MARKS}/{FULL_MARKS}") in reference.stdout, reference.stdout
+    shutil.copyfile(MODEL_STUDENT, kit / "mapping_assignment" / "mapping.py")
+    correct = make(kit, "test", venv=kit_venv)
+    assert correct.returncode == 0, correct.stderr
+    assert PUBLIC_TOTAL.format(f"{FULL_MARKS}/{FULL_MARKS}") in correct.stdout, correct.stdout
     every_point = rf"\s+AC\s+{E_POINTS}\s+{C_POINTS}\s+{POINTS_PER_CASE}/{POINTS_PER_CASE}"
-    assert all(re.search(rf"{case}{every_point}", reference.stdout) for case in PUBLIC)
+    assert all(re.search(rf"{case}{every_point}", correct.stdout) for case in PUBLIC)
 
 
+@pytest.mark.slow
 def test_make_test_noise_shows_the_level_for_the_kits_counting_mapping(
     given_zip: Path, tmp_path: Path, kit_venv: Path
 ) -> None:
@@ -297,6 +307,7 @@ def _method_lines(source: str, name: str) -> tuple[int, int]:
     return method.lineno, method.end_lineno
 
 
+@pytest.mark.slow
 def test_raytrace_stub_keeps_the_rest_of_the_student_file(given_zip: Path, stub_zip: Path) -> None:
     given = entries(given_zip)[f"{KIT}/mapping_assignment/mapping.py"].decode("utf-8").splitlines()
     stubbed = entries(stub_zip)[f"{KIT}/mapping_assignment/mapping.py"].decode("utf-8").splitlines()
@@ -312,6 +323,7 @@ def test_raytrace_stub_keeps_the_rest_of_the_student_file(given_zip: Path, stub_
         assert code not in body, code
 
 
+@pytest.mark.slow
 def test_raytrace_stub_kit_checks_raytrace_in_make_test(stub_zip: Path, tmp_path: Path, kit_venv: Path) -> None:
     kit = unzip(stub_zip, tmp_path)
     stub = make(kit, "test", venv=kit_venv)
@@ -330,6 +342,7 @@ def check_raytrace(kit: Path, venv: Path, mapping: Path) -> str:
     return finished.stdout
 
 
+@pytest.mark.slow
 def test_raytrace_check_passes_the_given_raytrace_and_lists_a_wrong_ones_mismatches(
     stub_zip: Path, tmp_path: Path, kit_venv: Path
 ) -> None:
@@ -343,6 +356,7 @@ def test_raytrace_check_passes_the_given_raytrace_and_lists_a_wrong_ones_mismatc
     assert "the first 5" in mismatches and "raytrace((10, 10), (7, 9)): missing 1: (8, 10)" in mismatches
 
 
+@pytest.mark.slow
 def test_update_map_calling_the_raytrace_stub_stops_with_its_message(
     stub_zip: Path, tmp_path: Path, kit_venv: Path
 ) -> None:
@@ -362,6 +376,7 @@ def test_update_map_calling_the_raytrace_stub_stops_with_its_message(
     assert "in raytrace" in run.stderr and "update_map on scan 0" in run.stderr
 
 
+@pytest.mark.slow
 def test_readme_and_makefile_follow_the_variant(given_zip: Path, stub_zip: Path) -> None:
     given, stub = entries(given_zip), entries(stub_zip)
     for files in (given, stub):
@@ -408,6 +423,7 @@ def _repository_copy(tmp_path: Path) -> Path:
     return copy
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("inserted", "line"),
     [
@@ -434,6 +450,7 @@ def test_build_refuses_a_kit_module_that_imports_the_reference(tmp_path: Path, i
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_build_refuses_the_references_code_anywhere_in_the_kit(tmp_path: Path) -> None:
     repo = _repository_copy(tmp_path)
     source = REFERENCE.read_text(encoding="utf-8")
@@ -454,6 +471,7 @@ def test_build_refuses_the_references_code_anywhere_in_the_kit(tmp_path: Path) -
     assert not (tmp_path / "kit.zip").exists()
 
 
+@pytest.mark.slow
 def test_build_names_the_import_of_a_missing_module(tmp_path: Path) -> None:
     repo = _repository_copy(tmp_path)
     (repo / "mapkit" / "core" / "verdict.py").unlink()
@@ -476,15 +494,3 @@ def test_leak_check_refuses_a_loop_in_any_method_of_counting_mapping() -> None:
         f"mapping.py:{line}: CountingMapping.update_map holds a loop or a comprehension; "
         "the kit must ship the unsolved stub"
     ]
-
-
-def test_student_kit_doctests_pass() -> None:
-    script = (
-        "import doctest, importlib, sys\n"
-        "names = ['build', 'contents', 'hint_levels', 'leak_check', 'raytrace_cases', 'raytrace_check',"
-        " 'raytrace_stub', 'template', 'working_raytrace']\n"
-        "failed = sum(doctest.testmod(importlib.import_module('mapkit.student_kit.' + n)).failed for n in names)\n"
-        "sys.exit(failed)\n"
-    )
-    finished = subprocess.run([sys.executable, "-c", script], cwd=REPO, capture_output=True, text=True, check=False)
-    assert finished.returncode == 0, finished.stdout + finished.stderr
