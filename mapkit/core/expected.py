@@ -49,6 +49,7 @@ __all__ = [
     "bounds_json",
     "parse_bounds_json",
     "read_expected",
+    "read_expected_map",
     "write_expected",
 ]
 
@@ -153,9 +154,10 @@ def write_expected(directory: Path, expected: Expected) -> None:
         write_changes(directory / CHANGES_NAME, expected.changes)
 
 
-def _read_map(path: Path) -> np.ndarray:
+def read_expected_map(path: Path, remedy: str = "regenerate the expected outputs of this case") -> np.ndarray:
+    """The map PNG at ``path`` of a case's ``expected/``; ``ExpectedError`` naming it, and ``remedy``, when unusable."""
     if not path.is_file():
-        raise ExpectedError(f"{path}: missing; regenerate the expected outputs of this case")
+        raise ExpectedError(f"{path}: missing; {remedy}")
     try:
         return read_map_png(path)
     except (OSError, SyntaxError, ValueError, zlib.error) as err:
@@ -166,9 +168,9 @@ def _read_map(path: Path) -> np.ndarray:
 def read_expected(directory: Path) -> Expected:
     """Read what ``write_expected`` wrote; ``ExpectedError`` naming the file when it is missing or malformed."""
     directory = Path(directory)
-    e_map = _read_map(directory / E_MAP_NAME)
-    c_map = _read_map(directory / C_MAP_NAME)
-    inflated = _read_map(directory / INFLATED_NAME)
+    e_map = read_expected_map(directory / E_MAP_NAME)
+    c_map = read_expected_map(directory / C_MAP_NAME)
+    inflated = read_expected_map(directory / INFLATED_NAME)
     for path, cells in ((directory / E_MAP_NAME, e_map), (directory / INFLATED_NAME, inflated)):
         if cells.shape != c_map.shape:
             raise ExpectedError(

@@ -23,7 +23,6 @@ log, as for every case: the update rectangles a valid update must lie in.
 from __future__ import annotations
 
 import json
-import zlib
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -31,9 +30,9 @@ import numpy as np
 
 from mapkit.core.atomic_write import write_text_atomically
 from mapkit.core.cells import OCCUPIED, UNKNOWN
-from mapkit.core.expected import ExpectedError
+from mapkit.core.expected import ExpectedError, read_expected_map
 from mapkit.core.json_fields import finite_number, json_object, whole_number
-from mapkit.core.render import read_map_png, write_map_png
+from mapkit.core.render import write_map_png
 from mapkit.grader.levels.noise_score import NoiseScore
 
 __all__ = [
@@ -87,13 +86,7 @@ def write_noise_truth(directory: Path, truth: np.ndarray, dynamic: np.ndarray, b
 
 
 def _read_map(path: Path) -> np.ndarray:
-    if not path.is_file():
-        raise ExpectedError(f"{path}: missing; regenerate the noisy cases (make testcases)")
-    try:
-        return read_map_png(path)
-    except (OSError, SyntaxError, ValueError, zlib.error) as err:
-        # PIL reports a damaged PNG as any of these.
-        raise ExpectedError(f"{path}: not a map PNG in the course's colours ({err}); regenerate it") from None
+    return read_expected_map(path, "regenerate the noisy cases (make testcases)")
 
 
 def _score(value: Any, where: str) -> NoiseScore:
