@@ -162,7 +162,7 @@ def test_without_any_sandbox_an_ordinary_user_grades_public_cases_only(kit: Path
         "-m",
         "mapkit.grader",
         "grade",
-        str(REFERENCE),
+        str(kit / REFERENCE.relative_to(REPO)),  # the copy: the checkout may be out of the user's reach
         "--testcases",
         str(shared / "testcases"),
         "--json",
