@@ -91,4 +91,4 @@ def test_run_on_a_child_started_ahead_is_graded_as_on_a_fresh_one(tmp_path: Path
         ahead = grade_case(submission, case, settings, children=pool)
     fresh = grade_case(submission, case, settings)
     assert ahead.verdict is fresh.verdict is Verdict.AC
-    assert (ahead.points, ahead.checks, ahead.message) == (fresh.points, fresh.checks, fresh.message)
+    assert (ahead.points, ahead.facts, ahead.message) == (fresh.points, fresh.facts, fresh.message)

@@ -23,9 +23,11 @@ from mapkit.core.case import COURSE_PARAMS
 from mapkit.core.verdict import Verdict
 from mapkit.grader import config
 from mapkit.grader.cli import main
-from mapkit.grader.judge.results import CaseResult, CheckName, Detail, NoiseCaseResult, SubmissionResult
+from mapkit.grader.judge.results import COURSE_LEVEL, CaseResult, CheckName, Detail, SubmissionResult
 from mapkit.grader.judge.scoring import Checks
 from mapkit.grader.judge.suite import count_cases
+from mapkit.grader.levels.course import CourseFacts
+from mapkit.grader.levels.noise import NOISE_CHECK, NOISE_LEVEL, NoiseFacts
 from mapkit.grader.levels.noise_score import NoiseScore
 from mapkit.grader.outputs.report import write_gradebook, write_json
 from mapkit.grader.sandbox.jail import SandboxMode
@@ -75,35 +77,33 @@ def a_result() -> SubmissionResult:
     case = CaseResult(
         name="square_room",
         hidden=False,
+        level=COURSE_LEVEL,
         verdict=Verdict.WA,
-        e=config.E_POINTS,
-        c=0,
         points=config.E_POINTS,
         max_points=config.POINTS_PER_CASE,
-        checks=Checks(map=False, updates=True, inflated=None),
+        facts=CourseFacts(e=config.E_POINTS, c=0, checks=Checks(map=False, updates=True, inflated=None)),
         cpu_s=6.5,
         wall_s=6.6,
         message="the map differs",
         details=(Detail(CheckName.MAP, "map: 3 cells differ"), Detail(CheckName.UPDATES, "updates: scan 2")),
         output="printed",
     )
-    noisy = NoiseCaseResult(
+    noisy = CaseResult(
         name="person_in_the_hall",
         hidden=False,
+        level=NOISE_LEVEL,
         verdict=Verdict.WA,
         points=7.3,
         max_points=config.NOISE_POINTS_PER_CASE,
-        taken=True,
-        score=NoiseScore(0.85, 0.9, 0.87, 0.96, 12, 3, 2800, 1621),
-        updates_valid=True,
+        facts=NoiseFacts(taken=True, score=NoiseScore(0.85, 0.9, 0.87, 0.96, 12, 3, 2800, 1621), updates_valid=True),
         cpu_s=4.1,
         wall_s=4.3,
         message="F1 0.87",
-        details=("noise: F1 0.87",),
+        details=(Detail(NOISE_CHECK, "noise: F1 0.87"),),
         output="printed",
     )
     sandbox = isolation_record(child, hello)
-    return SubmissionResult("alice", "submissions/alice/mapping.py", "0123abcd", (case,), sandbox, noise=(noisy,))
+    return SubmissionResult("alice", "submissions/alice/mapping.py", "0123abcd", (case,), sandbox, extensions=(noisy,))
 
 
 def key_paths(value: Any, prefix: str = "") -> set[str]:
@@ -134,7 +134,7 @@ def test_the_gradebook_columns_are_the_documented_ones_in_order(tmp_path: Path) 
     with (tmp_path / "gradebook.csv").open(encoding="utf-8", newline="") as opened:
         header = next(csv.reader(opened))
     placeholders = {case.name: "<case>" for case in result.cases}
-    placeholders |= {f"{case.name} (noise)": "<case> (noise)" for case in result.noise}
+    placeholders |= {f"{case.name} (noise)": "<case> (noise)" for case in result.extensions}
     columns = [placeholders.get(column, column) for column in header]
     assert columns == first_cells(section(DOCS / "formats.md", "The CSV gradebook"))
 

@@ -279,12 +279,12 @@ def test_submission_right_in_tmp_is_graded(suite: Path, capsys) -> None:
 def test_grader_failure_on_a_case_is_je_and_the_class_goes_on(
     suite: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import mapkit.grader.judge.grading
+    import mapkit.grader.levels.course
 
     def broken(*args: object, **kwargs: object) -> None:
         raise RuntimeError("scoring broke")
 
-    monkeypatch.setattr(mapkit.grader.judge.grading, "score_maps", broken)
+    monkeypatch.setattr(mapkit.grader.levels.course, "score_maps", broken)
     students = class_folder(tmp_path / "class")
     assert grade(students, "--testcases", suite, "--suite", "public", "--json", tmp_path / "all.json") == 0
     records = json.loads((tmp_path / "all.json").read_text())

@@ -10,9 +10,10 @@ import numpy as np
 from mapkit.core.expected import Expected
 from mapkit.core.verdict import Verdict
 from mapkit.grader import config
-from mapkit.grader.judge.results import CaseResult, CheckName, SubmissionResult
+from mapkit.grader.judge.results import COURSE_LEVEL, CaseResult, CheckName, SubmissionResult
 from mapkit.grader.judge.score_texts import check_details, score_summary
 from mapkit.grader.judge.scoring import UpdateSummary, score_maps
+from mapkit.grader.levels.course import CourseFacts
 from mapkit.grader.outputs.gradescope_results import case_tests
 from mapkit.grader.outputs.report import read_record, record, write_json
 from mapkit.grader.outputs.table import format_submission
@@ -35,8 +36,9 @@ def scored_case(final: np.ndarray, inflated: np.ndarray) -> CaseResult:
     points = score.e + score.c
     verdict = Verdict.AC if points == config.POINTS_PER_CASE else Verdict.WA
     details = check_details(score, [1])
-    return CaseResult("room", False, verdict, score.e, score.c, points, config.POINTS_PER_CASE, score.checks, 0.25,
-                      0.5, score_summary(score), details)  # fmt: skip
+    facts = CourseFacts(score.e, score.c, score.checks)
+    return CaseResult("room", False, COURSE_LEVEL, verdict, points, config.POINTS_PER_CASE, facts, 0.25, 0.5,
+                      score_summary(score), details)  # fmt: skip
 
 
 def wrong_size_case() -> CaseResult:

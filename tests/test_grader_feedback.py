@@ -23,19 +23,26 @@ from mapkit.core.render import MIN_CELL_PIXELS, picture_scale, read_map_png
 from mapkit.core.run_facts import FrameReader, encode_done, encode_scan
 from mapkit.core.verdict import Verdict
 from mapkit.grader import config
-from mapkit.grader.judge.results import CaseMaps, CaseResult, SubmissionResult
+from mapkit.grader.judge.results import COURSE_LEVEL, CaseResult, SubmissionResult
 from mapkit.grader.judge.score_texts import score_details
 from mapkit.grader.judge.scoring import Checks, ScanChecker, UpdateProblem, UpdateSummary, score_maps
-from mapkit.grader.outputs.difference_pictures import difference_picture, zoom_window
+from mapkit.grader.levels.course import CaseMaps, CourseFacts
+from mapkit.grader.levels.difference_pictures import difference_picture, zoom_window
 from mapkit.grader.outputs.feedback import write_pictures
 
 SHAPE = (3, 4)  # height, width
 
 
 def failed_case(maps: CaseMaps) -> SubmissionResult:
-    case = CaseResult("room", False, Verdict.WA, 0, 0, 0, config.POINTS_PER_CASE, Checks(False, True, False), 0.1, 0.1,
+    facts = CourseFacts(0, 0, Checks(False, True, False))
+    case = CaseResult("room", False, COURSE_LEVEL, Verdict.WA, 0, config.POINTS_PER_CASE, facts, 0.1, 0.1,
                       "failed: map (C)", maps=maps)  # fmt: skip
     return SubmissionResult("alice", "alice/mapping.py", "key", (case,), {})
+
+
+def drawn_paths(result: SubmissionResult, directory: Path) -> list[Path]:
+    """Every picture ``write_pictures`` drew, in order."""
+    return [path for drawn in write_pictures(result, directory) for path in drawn.paths]
 
 
 def expected_maps() -> Expected:
@@ -47,7 +54,7 @@ def expected_maps() -> Expected:
 def test_write_pictures_draws_nothing_for_a_map_of_0_by_10_to_the_15_cells(tmp_path: Path) -> None:
     expected = expected_maps()
     huge = np.empty((0, 10**15), np.int8)  # no byte: what a hostile child could make a map's shape say
-    written = write_pictures(failed_case(CaseMaps(expected.c_map, huge, expected.inflated, huge)), tmp_path)
+    written = drawn_paths(failed_case(CaseMaps(expected.c_map, huge, expected.inflated, huge)), tmp_path)
     folder = tmp_path / "alice" / "room"
     assert written == [folder / "expected_map.png", folder / "expected_inflated_map.png"]
     assert sorted(path.name for path in folder.iterdir()) == ["expected_inflated_map.png", "expected_map.png"]
@@ -57,7 +64,7 @@ def test_write_pictures_draws_all_three_pictures_of_a_map_of_the_case_size(tmp_p
     expected = expected_maps()
     got = expected.c_map.copy()
     got[0, 0] = 0
-    written = write_pictures(failed_case(CaseMaps(expected.c_map, got, expected.inflated, None)), tmp_path)
+    written = drawn_paths(failed_case(CaseMaps(expected.c_map, got, expected.inflated, None)), tmp_path)
     assert [path.name for path in written] == [
         "expected_map.png",
         "map.png",
@@ -80,7 +87,7 @@ def test_whole_map_of_no_cell_scores_wa_and_gets_no_picture(tmp_path: Path) -> N
     assert (score.e, score.c) == (0, 0) and score.checks.map is False and score.checks.inflated is False
     assert "map: the map is 5x0 cells, not the expected size" in score_details(score, [1])
     maps = CaseMaps(expected.c_map, checker.cells.copy(), expected.inflated, done.inflated)
-    written = write_pictures(failed_case(maps), tmp_path)
+    written = drawn_paths(failed_case(maps), tmp_path)
     assert [path.name for path in written] == ["expected_map.png", "expected_inflated_map.png"]
 
 
@@ -118,7 +125,7 @@ def difference_maps() -> tuple[np.ndarray, np.ndarray]:
 
 def test_difference_picture_is_scaled_coloured_by_kind_with_a_legend_under_it(tmp_path: Path) -> None:
     expected, got = difference_maps()
-    write_pictures(failed_case(CaseMaps(expected, got, expected, got, focus=(20, 10))), tmp_path)
+    drawn_paths(failed_case(CaseMaps(expected, got, expected, got, focus=(20, 10))), tmp_path)
     folder = tmp_path / "alice" / "room"
     scale = 15
     assert np.array_equal(read_map_png(folder / "map.png")[::scale, ::scale], got)
@@ -140,7 +147,7 @@ def test_difference_picture_is_scaled_coloured_by_kind_with_a_legend_under_it(tm
 
 def test_zoomed_crop_is_around_the_first_difference_with_that_cell_outlined(tmp_path: Path) -> None:
     expected, got = difference_maps()
-    write_pictures(failed_case(CaseMaps(expected, got, expected, got, focus=(21, 11))), tmp_path)
+    drawn_paths(failed_case(CaseMaps(expected, got, expected, got, focus=(21, 11))), tmp_path)
     window = zoom_window(expected.shape, (20, 10))  # the differing cell nearest the first difference
     assert window == (0, 0, 39, 39)
     zoomed = rgb(tmp_path / "alice" / "room" / "map_difference_zoom.png")

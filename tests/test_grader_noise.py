@@ -26,15 +26,17 @@ from mapkit.core.verdict import Verdict
 from mapkit.grader import config
 from mapkit.grader.batch import grade_class
 from mapkit.grader.cli import main
-from mapkit.grader.judge.grading import GradeSettings, case_result, unscored_result
-from mapkit.grader.judge.results import NoiseCaseResult, SubmissionResult
+from mapkit.grader.judge.grading import GradeSettings, unscored_result
+from mapkit.grader.judge.results import CaseResult, SubmissionResult
 from mapkit.grader.judge.scoring import Checks
 from mapkit.grader.judge.submissions import find_submissions
 from mapkit.grader.judge.suite import GradingCase, count_cases, find_case_paths, load_cases
-from mapkit.grader.levels.noise_grading import NOT_TAKEN
+from mapkit.grader.levels.course import COURSE, CourseFacts
+from mapkit.grader.levels.noise import NOISE_LEVEL, NOT_TAKEN
+from mapkit.grader.levels.noise_pictures import NOISE_PICTURE_NAMES, noise_marks
 from mapkit.grader.levels.noise_score import noise_points
+from mapkit.grader.outputs.feedback import write_pictures
 from mapkit.grader.outputs.gradescope_results import submission_results
-from mapkit.grader.outputs.noise_feedback import NOISE_PICTURE_NAMES, noise_marks, write_noise_pictures
 from mapkit.grader.outputs.report import gradebook_text, read_record, record
 from mapkit.gradescope.build import autograder_entries
 from scripts.make_noise_testcases import NOISE_CASES, generate_noise_case
@@ -119,32 +121,33 @@ def short(students: dict[str, Path], short_suite: Path) -> dict[str, SubmissionR
     return _grade([students[name] for name in names], cases)
 
 
-def _by_name(result: SubmissionResult) -> dict[str, NoiseCaseResult]:
-    return {case.name: case for case in result.noise}
+def _by_name(result: SubmissionResult) -> dict[str, CaseResult]:
+    return {case.name: case for case in result.extensions}
 
 
 @pytest.mark.slow
 def test_counting_solution_gets_every_noise_point_on_the_public_cases(whole, public_cases) -> None:
     result = whole["counting"]
-    assert result.cases == () and [case.name for case in result.noise] == PUBLIC_NOISE
+    assert result.cases == () and [case.name for case in result.extensions] == PUBLIC_NOISE
     for case in public_cases:
         graded = _by_name(result)[case.name]
-        assert case.noise is not None and graded.score is not None
-        assert (graded.verdict, graded.points, graded.taken, graded.updates_valid) == (Verdict.AC, 10.0, True, True)
-        assert graded.score.f1 == pytest.approx(case.noise.bands.counting.f1, abs=1e-12)
-        assert graded.score.trail_left_occupied == case.noise.bands.counting.trail_left_occupied
-    assert (result.noise_total, result.noise_max) == (30.0, 30)
+        assert case.noise is not None and graded.facts.score is not None
+        facts = graded.facts
+        assert (graded.verdict, graded.points, facts.taken, facts.updates_valid) == (Verdict.AC, 10.0, True, True)
+        assert graded.facts.score.f1 == pytest.approx(case.noise.bands.counting.f1, abs=1e-12)
+        assert graded.facts.score.trail_left_occupied == case.noise.bands.counting.trail_left_occupied
+    assert (result.level_total(NOISE_LEVEL), result.level_max(NOISE_LEVEL)) == (30.0, 30)
 
 
 @pytest.mark.slow
 def test_naive_solution_gets_nothing_and_one_hit_less_than_every_point(whole, public_cases) -> None:
     bands = next(case for case in public_cases if case.name == BAND_CASE).noise.bands
-    [naive] = whole["naive"].noise
-    assert naive.verdict is Verdict.WA and naive.points == 0 and naive.updates_valid
-    assert naive.score.f1 == pytest.approx(bands.naive.f1, abs=1e-12)
-    assert any("no better than the exact E/C solution's" in line for line in naive.details)
-    [one_hit] = whole["one_hit"].noise
-    assert one_hit.score.f1 == pytest.approx(bands.one_hit.f1, abs=1e-12)
+    [naive] = whole["naive"].extensions
+    assert naive.verdict is Verdict.WA and naive.points == 0 and naive.facts.updates_valid
+    assert naive.facts.score.f1 == pytest.approx(bands.naive.f1, abs=1e-12)
+    assert any("no better than the exact E/C solution's" in line for line in naive.detail_lines())
+    [one_hit] = whole["one_hit"].extensions
+    assert one_hit.facts.score.f1 == pytest.approx(bands.one_hit.f1, abs=1e-12)
     assert 0 < one_hit.points < 10 and one_hit.verdict is Verdict.WA
     assert one_hit.points == round(noise_points(bands.one_hit.f1, bands.naive.f1, bands.counting.f1), 2)
 
@@ -152,8 +155,8 @@ def test_naive_solution_gets_nothing_and_one_hit_less_than_every_point(whole, pu
 @pytest.mark.slow
 def test_a_submission_without_counting_mapping_scores_zero_and_is_told_how(whole, short) -> None:
     for result in (whole["course_style"], short["named_only"]):
-        assert result.noise and all(case.points == 0 and not case.taken for case in result.noise)
-    for case in whole["course_style"].noise:  # no file names the class: nothing is run
+        assert result.extensions and all(case.points == 0 and not case.facts.taken for case in result.extensions)
+    for case in whole["course_style"].extensions:  # no file names the class: nothing is run
         assert case.message == NOT_TAKEN and case.wall_s == 0 and case.isolation is None
     public = _by_name(short["named_only"])["short_noise_public"]
     assert public.message == NOT_TAKEN and public.wall_s > 0  # run: its module defines no such class
@@ -163,25 +166,25 @@ def test_a_submission_without_counting_mapping_scores_zero_and_is_told_how(whole
 @pytest.mark.slow
 def test_the_stubs_counting_mapping_runs_and_says_what_to_do(short) -> None:
     public = _by_name(short["stub"])["short_noise_public"]
-    assert public.taken and public.points == 0 and public.updates_valid
-    assert any("count the hits and misses of every cell" in line for line in public.details)
+    assert public.facts.taken and public.points == 0 and public.facts.updates_valid
+    assert any("count the hits and misses of every cell" in line for line in public.detail_lines())
 
 
 @pytest.mark.slow
 def test_an_invalid_update_costs_every_noise_point(short) -> None:
     good = _by_name(short["counting"])["short_noise_public"]
     wide = _by_name(short["wide_update"])["short_noise_public"]
-    assert good.points == 10 and good.updates_valid
-    assert wide.points == 0 and wide.updates_valid is False and wide.score == good.score
+    assert good.points == 10 and good.facts.updates_valid
+    assert wide.points == 0 and wide.facts.updates_valid is False and wide.facts.score == good.facts.score
     assert "an update is not valid" in wide.message
-    assert any("an invalid update scores 0 here, as for C" in line for line in wide.details)
+    assert any("an invalid update scores 0 here, as for C" in line for line in wide.detail_lines())
 
 
 @pytest.mark.slow
 def test_hidden_noisy_cases_show_the_verdict_and_points_only(short, students, short_suite, tmp_path) -> None:
     hidden = _by_name(short["counting"])["short_noise_hidden"]
     assert hidden.hidden and hidden.points == 10 and hidden.verdict is Verdict.AC
-    assert (hidden.score, hidden.updates_valid, hidden.details, hidden.output, hidden.maps) == (
+    assert (hidden.facts.score, hidden.facts.updates_valid, hidden.details, hidden.output, hidden.maps) == (
         None,
         None,
         (),
@@ -194,20 +197,21 @@ def test_hidden_noisy_cases_show_the_verdict_and_points_only(short, students, sh
     tests = submission_results(short["counting"], 1.0)["tests"]
     hidden_test = next(test for test in tests if test["name"] == "short_noise_hidden (noise)")
     assert hidden_test["visibility"] == "after_published" and "F1" not in hidden_test["output"]
-    drawn = write_noise_pictures(short["counting"], tmp_path)
+    drawn = write_pictures(short["counting"], tmp_path)
     assert [case.name for case, _ in drawn] == ["short_noise_public"]
     # The staff see it all: the hidden case is the public one's run, so its scores are the same.
     staff_cases = load_cases(find_case_paths([short_suite / "noise_hidden"], "all", TESTCASES))
-    [staff] = _grade([students["counting"]], staff_cases, reveal=True)["counting"].noise
-    assert staff.score is not None and staff.score == _by_name(short["counting"])["short_noise_public"].score
+    [staff] = _grade([students["counting"]], staff_cases, reveal=True)["counting"].extensions
+    public = _by_name(short["counting"])["short_noise_public"]
+    assert staff.facts.score is not None and staff.facts.score == public.facts.score
     assert staff.details and "hidden case" not in staff.message
 
 
 def _with_course_cases(result: SubmissionResult, short_suite: Path) -> SubmissionResult:
     """``result`` as if it had also got every point on the course's cases."""
     [small] = load_cases(find_case_paths(None, "public", short_suite, noise=False))
-    every = {"e": config.E_POINTS, "c": config.C_POINTS, "points": config.POINTS_PER_CASE}
-    perfect = case_result(small, Verdict.AC, "")._replace(**every, checks=Checks(True, True, True))
+    every = CourseFacts(config.E_POINTS, config.C_POINTS, Checks(True, True, True))
+    perfect = COURSE.unscored(small, Verdict.AC, "", hide=False)._replace(points=config.POINTS_PER_CASE, facts=every)
     cases = tuple(perfect._replace(name=f"course_{number}") for number in range(1, COURSE_CASES + 1))
     return result._replace(cases=cases)
 
@@ -216,17 +220,19 @@ def _with_course_cases(result: SubmissionResult, short_suite: Path) -> Submissio
 def test_records_gradebook_and_gradescope_keep_the_course_points_apart(whole, short_suite, tmp_path) -> None:
     result = _with_course_cases(whole["counting"], short_suite)
     full_marks = config.POINTS_PER_CASE * COURSE_CASES
-    assert (result.total, result.max, result.grade, result.noise_total) == (full_marks, full_marks, "C", 30.0)
+    noise_total = result.level_total(NOISE_LEVEL)
+    assert (result.total, result.max, result.grade, noise_total) == (full_marks, full_marks, "C", 30.0)
     document = record(result)
     assert (document["total"], document["max"], document["grade"]) == (full_marks, full_marks, "C")
     assert (document["noise_total"], document["noise_max"], len(document["cases"])) == (30.0, 30, COURSE_CASES)
     keys = {"name", "hidden", "verdict", "points", "max_points", "taken", "updates_valid", "scores", "message"}
     assert all(keys <= set(entry) for entry in document["noise_cases"])
-    assert document["noise_cases"][0]["scores"]["f1"] == result.noise[0].score.f1
+    assert document["noise_cases"][0]["scores"]["f1"] == result.extensions[0].facts.score.f1
     path = tmp_path / "record.json"
     path.write_text(json.dumps(document), encoding="utf-8")
     back = read_record(path)
-    assert back is not None and back.noise == tuple(case._replace(maps=None, isolation=None) for case in result.noise)
+    stored = tuple(case._replace(maps=None, isolation=None) for case in result.extensions)
+    assert back is not None and back.extensions == stored
     rows = list(csv.reader(io.StringIO(gradebook_text([result, whole["course_style"]]))))
     noise_columns = [f"{name} (noise)" for name in PUBLIC_NOISE]
     assert rows[0][9:12] == ["total", "max", "grade"] and rows[0][12:] == [*noise_columns, "noise_total", "noise_max"]
@@ -282,7 +288,7 @@ def test_suites_take_the_noisy_cases_only_when_asked(tmp_path) -> None:
 def test_a_case_out_of_time_keeps_its_level(short_suite) -> None:
     cases = load_cases(find_case_paths(None, "noise", short_suite))
     late = unscored_result(cases[0], Verdict.TLE, "out of time")
-    assert isinstance(late, NoiseCaseResult) and late.points == 0 and late.max_points == 10
+    assert late.level == NOISE_LEVEL and late.points == 0 and late.max_points == 10
 
 
 def test_gradescope_ships_the_noisy_suites_only_when_the_course_grades_them() -> None:

@@ -98,16 +98,19 @@ KIT_LIBRARY = [
             "__init__ grading results run_failure run_judging run_phases score_texts scoring submissions suite"
         ).split()
     ),
-    *(f"grader/levels/{name}.py" for name in "__init__ noise_grading noise_score noise_truth".split()),
+    *(
+        f"grader/levels/{name}.py"
+        for name in (
+            "__init__ course difference_pictures level noise noise_pictures noise_score noise_truth registry"
+        ).split()
+    ),
     *(f"grader/sandbox_check/{name}.py" for name in "__init__ channels check probes".split()),
     *(
         f"grader/outputs/{name}.py"
         for name in (
             "__init__",
-            "difference_pictures",
             "feedback",
             "gradescope_results",
-            "noise_feedback",
             "report",
             "table",
         )

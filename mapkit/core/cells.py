@@ -8,7 +8,7 @@ keyword arguments (``MAPPING_ARGUMENTS``); the course wrote ``np.int8(128)``
 and ``np.int8(254)`` there, which numpy 2 refuses, so they are given as the
 int8 values those numbers wrap to. Every module that names, draws or checks a
 cell value takes it from here, and so does the noise level's picture of a
-map against the truth (``mapkit.grader.outputs.noise_feedback``) for its three marks.
+map against the truth (``mapkit.grader.levels.noise_pictures``) for its three marks.
 
 >>> [cell_name(value) for value in (UNKNOWN, FREE, OCCUPIED, C_SPACE, 7)]
 ['unknown', 'free', 'occupied', 'C-space', '7']

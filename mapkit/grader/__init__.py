@@ -4,7 +4,7 @@
 on the cases of ``testcases/`` (or those given), scores it as the course's
 Kattis judge did and writes the table, records, gradebook and pictures
 (see ``mapkit.grader.cli``); the noise level's cases are scored against their
-truth, apart from the course's points (``mapkit.grader.levels.noise_grading``).
+truth, apart from the course's points (``mapkit.grader.levels``).
 """
 
 __all__ = [

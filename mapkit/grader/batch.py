@@ -32,7 +32,7 @@ from mapkit.core.atomic_write import write_text_atomically
 from mapkit.core.verdict import Verdict
 from mapkit.grader import config
 from mapkit.grader.judge.grading import GradeSettings, ScanProgress, grade_case, judge_error, unscored_result
-from mapkit.grader.judge.results import AnyCaseResult, SubmissionResult
+from mapkit.grader.judge.results import CaseResult, SubmissionResult
 from mapkit.grader.judge.run_phases import PhasedRuns, RunTask
 from mapkit.grader.judge.submissions import Submission
 from mapkit.grader.judge.suite import GradingCase
@@ -143,7 +143,7 @@ class Progress:
             self.stream.flush()
 
 
-def _finish(submission: Submission, key: str, cases: Sequence[AnyCaseResult]) -> SubmissionResult:
+def _finish(submission: Submission, key: str, cases: Sequence[CaseResult]) -> SubmissionResult:
     isolation = next((case.isolation for case in cases if case.isolation), {})
     return SubmissionResult.of_cases(submission.name, str(submission.path), key, cases, dict(isolation or {}))
 
@@ -206,13 +206,13 @@ def grade_class(
     todo = [index for index in range(len(submissions)) if index not in results]
     progress = progress if progress is not None else Progress(len(todo) * len(cases), len(submissions))
     progress.update(submissions=len(results))
-    graded: dict[int, list[AnyCaseResult | None]] = {index: [None] * len(cases) for index in todo}
+    graded: dict[int, list[CaseResult | None]] = {index: [None] * len(cases) for index in todo}
     cancel = threading.Event()
     runs = sum(len(cases) for index in todo if submissions[index].files is not None)
     tasks = [RunTask(index, number, cases[number].hidden) for index in todo for number in range(len(cases))]
     with ChildPool(runs, ahead=max(1, jobs), mode=settings.sandbox_mode()) as children:
 
-        def work(task: RunTask) -> AnyCaseResult:
+        def work(task: RunTask) -> CaseResult:
             if cancel.is_set():
                 return judge_error(cases[task.case], settings, InterruptedError("the grader was interrupted"))
             index, number = task.submission, task.case
@@ -252,7 +252,7 @@ def grade_class(
     return [results[index] for index in range(len(submissions))]
 
 
-def out_of_time(case: GradingCase, budget_s: float) -> AnyCaseResult:
+def out_of_time(case: GradingCase, budget_s: float) -> CaseResult:
     """The result of a case (at its level) that had not finished when the time budget ran out."""
     message = (
         f"not finished when the autograder's {budget_s:g} s for all cases ran out; "

@@ -25,7 +25,7 @@ from mapkit.grader import config
 from mapkit.grader.batch import grade_class, secret_paths_for
 from mapkit.grader.course_cases import CourseCasesError, hidden_case_count
 from mapkit.grader.judge.grading import GradeSettings
-from mapkit.grader.judge.results import SubmissionResult
+from mapkit.grader.judge.results import COURSE_LEVEL, SubmissionResult
 from mapkit.grader.judge.submissions import SubmissionsError, find_submissions
 from mapkit.grader.judge.suite import (
     SUITES,
@@ -35,9 +35,9 @@ from mapkit.grader.judge.suite import (
     find_case_paths,
     load_cases,
 )
+from mapkit.grader.levels.registry import level_named, level_of
 from mapkit.grader.outputs.feedback import write_pictures, write_replays
 from mapkit.grader.outputs.gradescope_results import failure_results, submission_results
-from mapkit.grader.outputs.noise_feedback import noise_legend, write_noise_pictures
 from mapkit.grader.outputs.report import write_gradebook, write_json
 from mapkit.grader.outputs.table import CaseSelection, format_submission, format_summary_line
 from mapkit.grader.sandbox.cgroup import available_cores
@@ -205,7 +205,7 @@ def case_selection(args: argparse.Namespace, cases: list[GradingCase]) -> CaseSe
         print(f"warning: {error}; the total cannot say how many cases the course grades", file=sys.stderr)
         hidden = None
     graded_hidden = sum(case.hidden for case in cases)
-    graded_course_cases = sum(case.noise is None for case in cases)
+    graded_course_cases = sum(level_of(case).name == COURSE_LEVEL for case in cases)
     if args.cases:
         kind = "given"
     elif graded_hidden and graded_hidden == len(cases):
@@ -238,25 +238,31 @@ def _report(args: argparse.Namespace, results: list[SubmissionResult], selection
         )
     if args.feedback is not None:
         for result in results:
-            pictures = write_pictures(result, args.feedback)
-            replays = write_replays(result, args.feedback)
-            if pictures or replays:
-                print(
-                    f"{shown(result.submission)}: {len(pictures)} pictures and {len(replays)} replays "
-                    f"in {shown(str(args.feedback / safe_file_name(result.submission)))}/ "
-                    "(open <case>/replay.html in a browser)"
-                )
-            _report_noise_pictures(result, args.feedback)
+            _report_feedback(result, args.feedback)
 
 
-def _report_noise_pictures(result: SubmissionResult, directory: Path) -> None:
-    drawn = write_noise_pictures(result, directory)
+def _report_feedback(result: SubmissionResult, directory: Path) -> None:
+    """Draw ``result``'s pictures and replays, and say where they are: a line of the whole, then each level's own."""
+    drawn = write_pictures(result, directory)
+    replays = write_replays(result, directory)
+    student = shown(result.submission)
+    if drawn or replays:
+        pictures = sum(len(case.paths) for case in drawn)
+        print(
+            f"{student}: {pictures} pictures and {len(replays)} replays "
+            f"in {shown(str(directory / safe_file_name(result.submission)))}/ "
+            "(open <case>/replay.html in a browser)"
+        )
+    legends = []
     for case, paths in drawn:
-        score = case.score
-        scores = f"precision {score.precision:.3f}, recall {score.recall:.3f}, F1 {score.f1:.3f}" if score else ""
-        print(f"{shown(result.submission)}: {case.name} (noise): {scores}; {shown(str(paths[-1]))}")
-    if drawn:
-        print(f"  ({noise_legend()})")
+        level = level_named(case.level)
+        line = level.drawn_line(case, paths)
+        if line:
+            print(f"{student}: {line}")
+        if level.legend() and level.legend() not in legends:
+            legends.append(level.legend())
+    for legend in legends:
+        print(f"  ({legend})")
 
 
 def choose_sandbox(requested: str | None) -> ModeChoice:

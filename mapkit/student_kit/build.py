@@ -43,7 +43,7 @@ from mapkit.core.case import DESCRIPTION_NAME, LOG_NAME, case_folders
 from mapkit.core.cells import DIFFERENCE_KINDS, UNUSUAL_DIFFERENCE
 from mapkit.grader import config
 from mapkit.grader.course_cases import COURSE_CASES_NAME, course_cases_text
-from mapkit.grader.outputs.difference_pictures import ZOOM_CELLS
+from mapkit.grader.levels.difference_pictures import ZOOM_CELLS
 from mapkit.shipping.build_command import BuildError, run_build
 from mapkit.shipping.never_shipped import never_shipped
 from mapkit.shipping.zip_file import deterministic_zip

@@ -24,6 +24,7 @@ from mapkit.grader.judge.grading import GradeSettings
 from mapkit.grader.judge.results import CaseResult, SubmissionResult
 from mapkit.grader.judge.submissions import find_submissions
 from mapkit.grader.judge.suite import ComputeExpected, SuiteError, find_case_paths, load_cases, suite_folders
+from mapkit.grader.levels.course import course_facts
 from mapkit.grader.sandbox.jail import SandboxMode, choose_mode, requested_mode
 from mapkit.grader.sandbox.limits import Limits
 from mapkit.grader.sandbox.run import PACKAGE_ROOT, refuse_readable_secrets
@@ -76,15 +77,16 @@ class Matrix(NamedTuple):
 
 
 def _loss(result: CaseResult) -> Loss:
-    if result.e < config.E_POINTS:
+    facts = course_facts(result)
+    if facts.e < config.E_POINTS:
         return "E"
-    return "C" if result.c < config.C_POINTS else ""
+    return "C" if facts.c < config.C_POINTS else ""
 
 
 def _outcome(result: CaseResult) -> Outcome:
     first_line = result.message.strip().splitlines()[0] if result.message.strip() else ""
     return Outcome(
-        result.verdict.value, result.points, result.max_points, _loss(result), round(result.cpu_s, 3), first_line
+        result.verdict.value, int(result.points), result.max_points, _loss(result), round(result.cpu_s, 3), first_line
     )
 
 

@@ -1,9 +1,9 @@
 """The judge: the cases and submissions to grade, and one submission on one case, from its run to its points.
 
 ``suite`` finds the cases with their expected outputs and ``submissions``
-the submissions with their files; ``grading.grade_case`` runs one on one
-case in the sandbox and judges it at the case's level (the noise level's
-cases by ``mapkit.grader.levels``): ``scoring`` checks the facts the run
+the submissions with their files; ``grading.grade_case`` hands one
+submission on one case to the case's level (``mapkit.grader.levels``),
+which runs it in the sandbox and judges it: ``scoring`` checks the facts the run
 reported, ``score_texts`` says what failed and where, ``run_failure`` what
 stopped a run, ``results`` holds what came of it, and ``run_phases`` is the
 order a class's runs start in.

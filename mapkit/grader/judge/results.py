@@ -1,139 +1,98 @@
-"""The grader's results: one per case, one per submission.
+"""The grader's results: one per case, at whichever level graded it, and one per submission.
 
-``CaseResult`` carries what is shown and recorded (its text already
-follows the hidden-case policy); ``CaseMaps`` the maps behind a failed
-public case, for pictures, and ``replay`` its run scan by scan, for the
-replay page; neither is ever written to a record. A case of the noise
-level has a ``NoiseCaseResult`` instead (its maps for pictures:
-``NoiseMaps``), kept in the submission's ``noise``, apart from the E/C
-``cases``, so the totals and the grade are the course's alone.
+Every case's result is a ``CaseResult``: what any level's case has (its
+verdict, points, times, message, details and output, already following the
+hidden-case policy), its level's name, and what only that level knows in
+``facts`` (``mapkit.grader.levels``: the E/C points and checks of the
+course's level, the scores of the noise level). ``maps`` are what the
+level draws for a failed public case, and ``replay`` the run scan by scan,
+for the replay page; neither is ever written to a record.
 
-A case's details are ``Detail`` lines, each under the check it explains
-(``CheckName``), so a renderer picks a level's lines by key, never by
-reading the text:
+The course's own level (``COURSE_LEVEL``) makes the total and the grade;
+any other level is an extension, kept in the submission's ``extensions``
+with a total of its own.
 
->>> from mapkit.grader.judge.scoring import Checks
+A case's details are ``Detail`` lines, each under the check it explains,
+so a renderer picks a part's lines by key, never by reading the text:
+
 >>> details = (Detail(CheckName.OCCUPIED, "E: 3 cells"), Detail(CheckName.MAP, "map: 3 cells"))
->>> checks = Checks(False, True, True)
->>> case = CaseResult("room", False, Verdict.WA, 0, 0, 0, config.POINTS_PER_CASE, checks, 1.0, 1.0, "", details)
->>> case.detail_lines("E"), case.detail_lines("C"), case.detail_lines()
+>>> case = CaseResult("room", False, COURSE_LEVEL, Verdict.WA, 0, 11, None, 1.0, 1.0, "", details)
+>>> case.detail_lines(E_CHECKS), case.detail_lines(C_CHECKS), case.detail_lines()
 (('E: 3 cells',), ('map: 3 cells',), ('E: 3 cells', 'map: 3 cells'))
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from enum import Enum
-from typing import TYPE_CHECKING, Literal, NamedTuple
-
-import numpy as np
+from typing import TYPE_CHECKING, NamedTuple
 
 from mapkit.core.verdict import Verdict
 from mapkit.grader import config
-from mapkit.grader.judge.scoring import Checks
-from mapkit.grader.levels.noise_score import NoiseScore
 
 if TYPE_CHECKING:
     from mapping_assignment.replay import ReplayInput
 
 __all__ = [
-    "AnyCaseResult",
-    "CaseMaps",
+    "COURSE_LEVEL",
+    "C_CHECKS",
+    "E_CHECKS",
     "CaseResult",
     "CheckName",
     "Detail",
-    "Level",
-    "NoiseCaseResult",
-    "NoiseMaps",
     "SubmissionResult",
 ]
 
-Level = Literal["E", "C"]
+COURSE_LEVEL = "course"  # the level of the course's E and C points: the only one in the total and the grade
 
 
 class CheckName(str, Enum):
-    """What a case is checked for: the E level's occupied cells, then the C level's three checks (``Checks``)."""
+    """What a case of the course's level is checked for: the E level's occupied cells, then the C level's three checks.
+
+    Another level names its checks with strings of its own (``Detail.check``).
+    """
 
     OCCUPIED = "occupied"
     MAP = "map"
     UPDATES = "updates"
     INFLATED = "inflated"
 
-    @property
-    def level(self) -> Level:
-        """The level whose points the check decides."""
-        return "E" if self is CheckName.OCCUPIED else "C"
+
+E_CHECKS = (CheckName.OCCUPIED,)
+C_CHECKS = (CheckName.MAP, CheckName.UPDATES, CheckName.INFLATED)
 
 
 class Detail(NamedTuple):
-    """One line explaining why ``check`` failed."""
+    """One line explaining why ``check`` failed, or what it found (a ``CheckName`` at the course's level)."""
 
-    check: CheckName
+    check: str
     text: str
-
-
-class CaseMaps(NamedTuple):
-    expected_map: np.ndarray  # the reference's C-level map
-    got_map: np.ndarray
-    expected_inflated: np.ndarray
-    got_inflated: np.ndarray | None
-    focus: tuple[int, int] | None = None  # the cell (x, y) of the first difference, which the zoomed pictures show
 
 
 class CaseResult(NamedTuple):
     name: str
     hidden: bool
+    level: str  # the name of the level that graded it (``mapkit.grader.levels``)
     verdict: Verdict
-    e: int
-    c: int
-    points: int
+    points: float  # a whole number at the course's level; 2 decimals at most at any other
     max_points: int
-    checks: Checks
+    facts: object  # what only the level knows: ``CourseFacts``, ``NoiseFacts`` (``mapkit.grader.levels``)
     cpu_s: float  # CPU seconds of the run, as the kernel counted them
     wall_s: float
     message: str  # one line, or a traceback
-    details: tuple[Detail, ...] = ()  # what failed and where (public cases), in the order of ``CheckName``
+    details: tuple[Detail, ...] = ()  # what failed and where (public cases), in the order of the level's checks
     output: str = ""  # what the submission printed, or how much and its last lines (public cases)
-    maps: CaseMaps | None = None
+    maps: object | None = None  # the level's maps for the pictures of a failed public case; not part of the record
     isolation: dict[str, object] | None = None  # what the sandbox reported; not part of the record
     replay: ReplayInput | None = None  # a failed public case's run scan by scan; not part of the record
 
-    def detail_lines(self, level: Level | None = None) -> tuple[str, ...]:
-        """The text of the details, or of those about ``level``'s checks."""
-        return tuple(detail.text for detail in self.details if level is None or detail.check.level == level)
+    def detail_lines(self, checks: Collection[str] | None = None) -> tuple[str, ...]:
+        """The text of the details, or of those about ``checks``."""
+        return tuple(detail.text for detail in self.details if checks is None or detail.check in checks)
 
-    def check_lines(self, check: CheckName) -> tuple[str, ...]:
+    def check_lines(self, check: str) -> tuple[str, ...]:
         """The text of the details about ``check``."""
-        return tuple(detail.text for detail in self.details if detail.check is check)
-
-
-class NoiseMaps(NamedTuple):
-    got_map: np.ndarray  # the final map of the submission's CountingMapping
-    truth: np.ndarray  # the C-level reference map of the noise-free twin
-    dynamic: np.ndarray  # bool [y, x]: the cells a mover passed through
-
-
-class NoiseCaseResult(NamedTuple):
-    """The result of one case of the noise level (``mapkit.grader.levels.noise_grading``)."""
-
-    name: str
-    hidden: bool
-    verdict: Verdict
-    points: float  # 0 to max_points, rounded to 2 decimals
-    max_points: int
-    taken: bool  # the submission has a CountingMapping (False: it scores 0 and is told how to take the level on)
-    score: NoiseScore | None  # against the truth; None when not scored, or a hidden case
-    updates_valid: bool | None  # None when not checked, or a hidden case
-    cpu_s: float
-    wall_s: float
-    message: str
-    details: tuple[str, ...] = ()  # the scores and what failed (public cases)
-    output: str = ""  # what the submission printed, cut (public cases)
-    maps: NoiseMaps | None = None  # for the pictures of a public case; not part of the record
-    isolation: dict[str, object] | None = None  # not part of the record
-
-
-AnyCaseResult = CaseResult | NoiseCaseResult
+        return self.detail_lines((check,))
 
 
 class SubmissionResult(NamedTuple):
@@ -143,16 +102,16 @@ class SubmissionResult(NamedTuple):
     cases: tuple[CaseResult, ...]  # the course's E/C cases
     sandbox: dict[str, object]  # how the runs were isolated (from the first run that started)
     reused: bool = False  # read back from an earlier run's record
-    noise: tuple[NoiseCaseResult, ...] = ()  # the cases of the noise level, outside the total and the grade
+    extensions: tuple[CaseResult, ...] = ()  # the cases of the other levels, outside the total and the grade
 
     @property
-    def all_cases(self) -> tuple[CaseResult | NoiseCaseResult, ...]:
-        """The E/C cases, then those of the noise level."""
-        return (*self.cases, *self.noise)
+    def all_cases(self) -> tuple[CaseResult, ...]:
+        """The E/C cases, then those of the other levels."""
+        return (*self.cases, *self.extensions)
 
     @property
     def total(self) -> int:
-        return sum(case.points for case in self.cases)
+        return int(sum(case.points for case in self.cases))
 
     @property
     def max(self) -> int:
@@ -163,18 +122,26 @@ class SubmissionResult(NamedTuple):
         return config.grade_for(self.total, len(self.cases))
 
     @property
-    def noise_total(self) -> float:
-        return round(sum(case.points for case in self.noise), 2)
+    def extension_levels(self) -> tuple[str, ...]:
+        """The names of the other levels graded, in the order of their first case."""
+        return tuple(dict.fromkeys(case.level for case in self.extensions))
 
-    @property
-    def noise_max(self) -> int:
-        return sum(case.max_points for case in self.noise)
+    def level_cases(self, level: str) -> tuple[CaseResult, ...]:
+        """The cases of ``level``, in their order."""
+        return tuple(case for case in self.all_cases if case.level == level)
+
+    def level_total(self, level: str) -> float:
+        """The points of ``level``'s cases (2 decimals)."""
+        return round(sum(case.points for case in self.level_cases(level)), 2)
+
+    def level_max(self, level: str) -> int:
+        return sum(case.max_points for case in self.level_cases(level))
 
     @classmethod
     def of_cases(
-        cls, submission: str, path: str, key: str, results: Sequence[AnyCaseResult], sandbox: dict[str, object]
+        cls, submission: str, path: str, key: str, results: Sequence[CaseResult], sandbox: dict[str, object]
     ) -> SubmissionResult:
-        """The result of the cases ``results``, in their order, each at its level."""
-        course = tuple(result for result in results if isinstance(result, CaseResult))
-        noise = tuple(result for result in results if isinstance(result, NoiseCaseResult))
-        return cls(submission, path, key, course, sandbox, noise=noise)
+        """The result of the cases ``results``, in their order: the course's cases, then the others."""
+        course = tuple(result for result in results if result.level == COURSE_LEVEL)
+        others = tuple(result for result in results if result.level != COURSE_LEVEL)
+        return cls(submission, path, key, course, sandbox, extensions=others)

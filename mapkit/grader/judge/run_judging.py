@@ -1,9 +1,9 @@
 """What every graded run shares, at either level: the settings, and the refusal of a hidden case unsandboxed.
 
-``mapkit.grader.judge.grading`` judges the runs of the course's E/C cases and
-``mapkit.grader.levels.noise_grading`` those of the noise level; both start a run the
-same way, refuse a hidden case where no sandbox runs, and read a run that
-did not reach its end the same way (``mapkit.grader.judge.run_failure``).
+Every level (``mapkit.grader.levels``: the course's E/C cases, the noise
+level's) starts a run the same way, refuses a hidden case where no sandbox
+runs, and reads a run that did not reach its end the same way
+(``mapkit.grader.judge.run_failure``).
 """
 
 from __future__ import annotations

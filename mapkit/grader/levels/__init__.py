@@ -1,11 +1,19 @@
-"""The noise level, graded beside the course's E and C levels: its grading, its score and its truth's files.
+"""The levels a case is graded at: how each runs a case, scores it, describes it and draws it.
 
-The E and C levels are the judge's own (``mapkit.grader.judge.grading``);
-a noisy case is graded here, against the truth of its run.
+``level`` is what every level provides (``Level``) and the one builder of
+their results; ``registry`` lists the levels and says which takes a case.
+``course`` is the course's E/C level (its pictures: ``difference_pictures``);
+``noise`` the noise level, an extension scored against the truth of a
+noisy run (``noise_score``, ``noise_truth``; its pictures: ``noise_pictures``).
 """
 
 __all__ = [
-    "noise_grading",
+    "course",
+    "difference_pictures",
+    "level",
+    "noise",
+    "noise_pictures",
     "noise_score",
     "noise_truth",
+    "registry",
 ]

@@ -29,7 +29,6 @@ __all__ = [
     "NoiseScore",
     "near_cells",
     "noise_points",
-    "points_text",
     "score_noisy_map",
 ]
 
@@ -122,12 +121,3 @@ def noise_points(f1: float, naive_f1: float, counting_f1: float) -> float:
     if f1 <= naive_f1:
         return 0.0
     return most * (f1 - naive_f1) / (full_at - naive_f1)
-
-
-def points_text(points: float) -> str:
-    """Points as the reports show them.
-
-    >>> points_text(10.0), points_text(6.125), points_text(0)
-    ('10', '6.12', '0')
-    """
-    return f"{round(points, 2):g}"

@@ -1,10 +1,12 @@
-"""What the grader writes for people and platforms: the table, records, gradebook, Gradescope and feedback."""
+"""What the grader writes for people and platforms: the table, records, gradebook, Gradescope and feedback.
+
+What is particular to a level (its columns, its record, its tests, its pictures) each level says itself
+(``mapkit.grader.levels``); these modules lay it out.
+"""
 
 __all__ = [
-    "difference_pictures",
     "feedback",
     "gradescope_results",
-    "noise_feedback",
     "report",
     "table",
 ]

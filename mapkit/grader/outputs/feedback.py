@@ -1,30 +1,33 @@
 """What a student gets beside the table: pictures and replays of the cases a submission failed.
 
-The texts of a result (its message and details) were written by the judge
-(``mapkit.grader.judge.score_texts``). Pictures (``--feedback DIR``) are
-drawn in the course's colours, ``picture_scale`` pixels a cell: the expected
-map, the submission's map, and the difference, where the cells that differ
-are coloured by kind over a faded copy of the submission's map, with a
-legend and a zoomed crop around the first difference
-(``mapkit.grader.outputs.difference_pictures``). A submission's map that is not the
-expected size is not drawn (its size came from the sandbox, and the details
-already say it); the expected one still is. A failed public case also gets
+The texts of a result (its message and details) were written by its level
+(``mapkit.grader.levels``). Pictures (``--feedback DIR``) are the level's
+too, drawn by it into ``DIR/<submission>/<case>/``: the course's level
+draws the expected map, the submission's and their difference, the noise
+level the final map against the truth. A failed public case also gets
 ``replay.html``, its run scan by scan beside the reference's
-(``mapping_assignment.replay``).
+(``mapping_assignment.replay``), whatever its level.
 The table a student reads first is ``mapkit.grader.outputs.table``'s.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import NamedTuple
 
-from mapkit.core.render import picture_scale, write_map_png
 from mapkit.core.safe_text import safe_file_name
-from mapkit.grader.judge.results import SubmissionResult
-from mapkit.grader.outputs.difference_pictures import write_difference_pictures
+from mapkit.grader.judge.results import CaseResult, SubmissionResult
+from mapkit.grader.levels.registry import level_named
 from mapping_assignment.replay import REPLAY_NAME, write_replay
 
-__all__ = ["feedback_folder", "write_pictures", "write_replays"]
+__all__ = ["Drawn", "feedback_folder", "write_pictures", "write_replays"]
+
+
+class Drawn(NamedTuple):
+    """The pictures of one case."""
+
+    case: CaseResult
+    paths: list[Path]
 
 
 def feedback_folder(directory: Path, submission: str, case: str) -> Path:
@@ -39,7 +42,7 @@ def feedback_folder(directory: Path, submission: str, case: str) -> Path:
 def write_replays(result: SubmissionResult, directory: Path) -> list[Path]:
     """``replay.html`` of every failing public case under ``directory/<submission>/<case>/``."""
     written = []
-    for case in result.cases:
+    for case in result.all_cases:
         if case.replay is None or case.hidden:
             continue
         folder = feedback_folder(directory, result.submission, case.name)
@@ -49,25 +52,13 @@ def write_replays(result: SubmissionResult, directory: Path) -> list[Path]:
     return written
 
 
-def write_pictures(result: SubmissionResult, directory: Path) -> list[Path]:
-    """Pictures of every failing public case under ``directory/<submission>/<case>/``."""
-    written = []
-    for case in result.cases:
+def write_pictures(result: SubmissionResult, directory: Path) -> list[Drawn]:
+    """The pictures of every public case that has them, drawn by its level in ``directory/<submission>/<case>/``."""
+    drawn = []
+    for case in result.all_cases:
         if case.maps is None or case.hidden:
             continue
-        folder = feedback_folder(directory, result.submission, case.name)
-        folder.mkdir(parents=True, exist_ok=True)
-        maps = case.maps
-        pairs = [("map", maps.expected_map, maps.got_map), ("inflated_map", maps.expected_inflated, maps.got_inflated)]
-        for name, expected, got in pairs:
-            scale = picture_scale(expected.shape)
-            write_map_png(folder / f"expected_{name}.png", expected, scale)
-            written.append(folder / f"expected_{name}.png")
-            # The shape is checked before anything is drawn: a map of 0 x 10**15 cells has no bytes but no
-            # picture either, and the case's own size is the only one known to be drawable.
-            if got is None or got.shape != expected.shape:
-                continue
-            write_map_png(folder / f"{name}.png", got, scale)
-            written.append(folder / f"{name}.png")
-            written += write_difference_pictures(folder, name, expected, got, maps.focus)
-    return written
+        paths = level_named(case.level).draw(case, feedback_folder(directory, result.submission, case.name))
+        if paths:
+            drawn.append(Drawn(case, paths))
+    return drawn

@@ -12,9 +12,11 @@ The shape (Gradescope's autograder specification)::
 ``<max>`` is ``config.POINTS_PER_CASE`` times the number of cases graded,
 and the grade is ``config.grade_for``'s.
 
-Each case gives two tests: its E level (``config.E_POINTS``, the occupied
-cells) and its C level (``config.C_POINTS``: the map cell for cell, every
-update, the inflated map). A hidden case's tests are ``after_published``:
+Each case gives one test per scored part of its level
+(``mapkit.grader.levels``): a case of the course's gives two, its E level
+(``config.E_POINTS``, the occupied cells) and its C level
+(``config.C_POINTS``: the map cell for cell, every update, the inflated
+map). A hidden case's tests are ``after_published``:
 students see them once the staff publish the grades, and even then only the
 verdict and points, since the grader already removed the details. The
 autograder's own output (``stdout``) is for the staff only.
@@ -35,9 +37,9 @@ from __future__ import annotations
 from typing import Any, Literal, NamedTuple
 
 from mapkit.core.verdict import Verdict
-from mapkit.grader import config
-from mapkit.grader.judge.results import CaseResult, CheckName, NoiseCaseResult, SubmissionResult
-from mapkit.grader.levels.noise_score import points_text
+from mapkit.grader.judge.results import CaseResult, SubmissionResult
+from mapkit.grader.levels.level import points_text
+from mapkit.grader.levels.registry import level_named
 
 __all__ = [
     "FAILURE_TEST_NAME",
@@ -46,7 +48,6 @@ __all__ = [
     "Visibility",
     "case_tests",
     "failure_results",
-    "noise_test",
     "submission_results",
     "visible_execution_time",
 ]
@@ -55,11 +56,6 @@ Visibility = Literal["visible", "hidden", "after_due_date", "after_published"]
 FailureKind = Literal["submission", "grader"]
 FAILURE_TEST_NAME = "Autograder"
 
-_C_CHECK_LABELS = {
-    CheckName.MAP: "the final map, cell for cell",
-    CheckName.UPDATES: "every scan's OccupancyGridUpdate",
-    CheckName.INFLATED: "the inflated map",
-}
 _FAILURE_OUTPUT: dict[FailureKind, str] = {
     "submission": "Your submission could not be graded: fix what the test below says and submit again.",
     "grader": "The autograder could not grade this submission; the course staff will look into it and regrade it.",
@@ -82,48 +78,14 @@ class GradescopeTest(NamedTuple):
         return entry
 
 
-def _run_line(case: CaseResult | NoiseCaseResult) -> str:
-    return f"{case.verdict.value} ({case.verdict.meaning})"
+def case_tests(case: CaseResult, number: int) -> tuple[GradescopeTest, ...]:
+    """The tests of ``case``, the ``number``-th case: one per scored part of its level (E and C, or noise).
 
-
-def _e_output(case: CaseResult) -> str:
-    if case.e:
-        verdict = "passed: the occupied cells are those of the reference's E- or C-level map"
-    else:
-        verdict = "failed: no E points"
-    parts = [f"E level {verdict}.", f"Run: {_run_line(case)}"]
-    if not case.verdict.ran_to_end or not case.details:
-        parts.append(case.message)  # why the run stopped, or all a hidden case may tell
-    parts += case.detail_lines("E")
-    if case.output.strip():
-        parts.append("Output of your program:\n" + case.output)
-    return "\n".join(part for part in parts if part).rstrip()
-
-
-def _check_text(value: bool | None) -> str:
-    return {True: "passed", False: "failed", None: "not evaluated"}[value]
-
-
-def _c_output(case: CaseResult) -> str:
-    verdict = "passed" if case.c else "failed: no C point"
-    parts = [f"C level {verdict}.", f"Run: {_run_line(case)}"]
-    if not case.verdict.ran_to_end:
-        parts.append("The run did not reach the end (see the E test of this case), so nothing was checked.")
-    elif all(check is None for check in case.checks):
-        parts.append(case.message)  # a hidden case: the grader kept only the verdict
-    else:
-        checks = case.checks._asdict()
-        parts += [f"{label}: {_check_text(checks[name.value])}" for name, label in _C_CHECK_LABELS.items()]
-        parts += case.detail_lines("C")
-    return "\n".join(part for part in parts if part).rstrip()
-
-
-def case_tests(case: CaseResult, number: int) -> tuple[GradescopeTest, GradescopeTest]:
-    """The E and C tests of ``case``, the ``number``-th case.
-
-    >>> from mapkit.grader.judge.scoring import Checks
-    >>> e_only = (config.E_POINTS, 0, config.E_POINTS, config.POINTS_PER_CASE)  # e, c, points, max_points
-    >>> case = CaseResult("room", True, Verdict.WA, *e_only, Checks(None, None, None), 1.0, 1.0, "hidden")
+    >>> from mapkit.grader import config
+    >>> from mapkit.grader.judge.results import COURSE_LEVEL
+    >>> from mapkit.grader.levels.course import NOT_RUN, CourseFacts
+    >>> facts = CourseFacts(config.E_POINTS, 0, NOT_RUN)
+    >>> case = CaseResult("room", True, COURSE_LEVEL, Verdict.WA, config.E_POINTS, 11, facts, 1.0, 1.0, "hidden")
     >>> e, c = case_tests(case, 3)
     >>> (e.name, e.number, e.visibility), (c.name, c.number, c.score)
     (('room (E)', '3.1', 'after_published'), ('room (C)', '3.2', 0))
@@ -131,40 +93,20 @@ def case_tests(case: CaseResult, number: int) -> tuple[GradescopeTest, Gradescop
     True
     """
     visibility: Visibility = "after_published" if case.hidden else "visible"
-    return (
-        GradescopeTest(f"{case.name} (E)", f"{number}.1", case.e, config.E_POINTS, visibility, _e_output(case)),
-        GradescopeTest(f"{case.name} (C)", f"{number}.2", case.c, config.C_POINTS, visibility, _c_output(case)),
-    )
-
-
-def _noise_output(case: NoiseCaseResult) -> str:
-    parts = [f"Noise level (an extension, not part of the total): {points_text(case.points)}/{case.max_points}."]
-    parts += [f"Run: {_run_line(case)}", case.message, *case.details]
-    if case.output.strip():
-        parts.append("Output of your program:\n" + case.output)
-    return "\n".join(part for part in parts if part).rstrip()
-
-
-def noise_test(case: NoiseCaseResult, number: int) -> GradescopeTest:
-    """The test of the noisy ``case``, the ``number``-th test of the noise level's group.
-
-    >>> case = NoiseCaseResult("hall", False, Verdict.WA, 6.5, 10, True, None, True, 1.0, 1.0, "F1 0.8: 6.5/10")
-    >>> test = noise_test(case, 9)
-    >>> test.name, test.number, test.score, test.max_score, test.to_json()["status"]
-    ('hall (noise)', '9.1', 6.5, 10, 'failed')
-    """
-    visibility: Visibility = "after_published" if case.hidden else "visible"
-    return GradescopeTest(
-        f"{case.name} (noise)", f"{number}.1", case.points, case.max_points, visibility, _noise_output(case)
+    parts = enumerate(level_named(case.level).parts(case), start=1)
+    return tuple(
+        GradescopeTest(
+            f"{case.name} ({part.label})", f"{number}.{index}", part.points, part.max_points, visibility, part.text
+        )
+        for index, part in parts
     )
 
 
 def _summary(result: SubmissionResult) -> str:
     lines = [f"Total {result.total}/{result.max} points: grade {result.grade}."]
-    if result.noise:
-        lines.append(
-            f"Noise level (an extension, not part of the total): {points_text(result.noise_total)}/{result.noise_max}."
-        )
+    for name in result.extension_levels:
+        total = f"{points_text(result.level_total(name))}/{result.level_max(name)}"
+        lines.append(f"{name.capitalize()} level (an extension, not part of the total): {total}.")
     hidden = sum(case.hidden for case in result.cases)
     if hidden:
         lines.append(f"{hidden} of the {len(result.cases)} cases are hidden: they are shown when grades are published.")
@@ -181,8 +123,11 @@ def visible_execution_time(result: SubmissionResult, execution_time_s: float) ->
     How long a hidden run took says something of the hidden case (its size, where a submission slowed
     down), so neither its time nor a total that holds it is shown; the staff's records keep both.
 
+    >>> from mapkit.grader.judge.results import COURSE_LEVEL
     >>> from mapkit.grader.judge.scoring import Checks
-    >>> seen = CaseResult("room", False, Verdict.AC, 10, 1, 11, 11, Checks(True, True, True), 2.0, 3.0, "")
+    >>> from mapkit.grader.levels.course import CourseFacts
+    >>> seen = CaseResult("room", False, COURSE_LEVEL, Verdict.AC, 11, 11, CourseFacts(10, 1, Checks(True, True, True)),
+    ...                   2.0, 3.0, "")
     >>> hidden = seen._replace(name="secret", hidden=True, wall_s=40.0)
     >>> visible_execution_time(SubmissionResult.of_cases("a", "a.py", "", [seen, hidden], {}), 45.0)
     3.0
@@ -194,16 +139,15 @@ def visible_execution_time(result: SubmissionResult, execution_time_s: float) ->
 
 
 def submission_results(result: SubmissionResult, execution_time_s: float) -> dict[str, Any]:
-    """results.json for a graded submission: the total, two tests per case, then one per noisy case.
+    """results.json for a graded submission: the total, the tests of every case in order (the course's first).
 
     ``execution_time_s`` is the grading's wall time; students are shown ``visible_execution_time``.
     """
-    tests = [test.to_json() for number, case in enumerate(result.cases, start=1) for test in case_tests(case, number)]
-    first = len(result.cases) + 1
-    tests += [noise_test(case, number).to_json() for number, case in enumerate(result.noise, start=first)]
+    numbered = enumerate(result.all_cases, start=1)
+    tests = [test.to_json() for number, case in numbered for test in case_tests(case, number)]
     extra: dict[str, Any] = {"sandbox": result.sandbox}
-    if result.noise:
-        extra["noise"] = {"total": result.noise_total, "max": result.noise_max}
+    for name in result.extension_levels:
+        extra[name] = {"total": result.level_total(name), "max": result.level_max(name)}
     return {
         "score": result.total,
         "execution_time": round(visible_execution_time(result, execution_time_s)),

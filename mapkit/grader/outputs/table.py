@@ -11,10 +11,10 @@ from __future__ import annotations
 from typing import Literal, NamedTuple
 
 from mapkit.core.safe_text import shown
-from mapkit.core.verdict import Verdict
 from mapkit.grader import config
-from mapkit.grader.judge.results import CaseResult, NoiseCaseResult, SubmissionResult
-from mapkit.grader.outputs.noise_feedback import noise_summary_text, noise_table_lines
+from mapkit.grader.judge.results import COURSE_LEVEL, CaseResult, SubmissionResult
+from mapkit.grader.levels.level import points_text
+from mapkit.grader.levels.registry import level_named
 
 __all__ = ["COURSE_CASES", "CaseSelection", "format_submission", "format_summary_line", "sandbox_text"]
 
@@ -81,13 +81,6 @@ def sandbox_text(isolation: dict[str, object]) -> str:
     return "sandbox: " + "; ".join(parts)
 
 
-def _case_row(case: CaseResult) -> str:
-    return (
-        f"  {case.name:<20} {case.verdict.value:<7} {case.e:>3} {case.c:>3} "
-        f"{f'{case.points}/{case.max_points}':>7} {case.cpu_s:>8.2f} s"
-    )
-
-
 def _output_lines(output: str) -> list[str]:
     """The output as the table shows it; a record of an older grader may hold more lines, which are counted."""
     lines = output.splitlines()
@@ -100,51 +93,64 @@ def _output_lines(output: str) -> list[str]:
     return lines
 
 
-def _case_notes(case: CaseResult | NoiseCaseResult) -> list[str]:
+def _case_notes(case: CaseResult) -> list[str]:
     """What a case that did not get every point says: its verdict, message, details and output."""
     lines = [f"{case.name}: {case.verdict.value} ({case.verdict.meaning})"]
     lines.extend(f"  {text}" for text in case.message.splitlines() if text.strip())
-    details = case.detail_lines() if isinstance(case, CaseResult) else case.details
-    lines.extend(f"  {text}" for text in details)
+    lines.extend(f"  {text}" for text in case.detail_lines())
     if case.output.strip():
         lines.append("  output:")
         lines.extend(f"    | {text}" for text in _output_lines(case.output))
     return lines
 
 
+def _extension_lines(result: SubmissionResult, width: int) -> list[str]:
+    """Each other level's rows under the table, under its title, with its own total line."""
+    lines = []
+    for name in result.extension_levels:
+        level, cases = level_named(name), result.level_cases(name)
+        level_width = max([width, *(len(case.name) for case in cases)])
+        lines += [f"  {level.title}", level.table_heading(level_width)]
+        lines += [level.table_row(case, level_width) for case in cases]
+        total = f"{points_text(result.level_total(name))}/{result.level_max(name)}"
+        lines.append(level.table_total(f"{name} total", total, level_width))
+    return lines
+
+
 def format_submission(
     result: SubmissionResult, verbose_sandbox: bool = True, selection: CaseSelection = COURSE_CASES
 ) -> str:
-    """The terminal table of a submission, its total (and grade, for the course's cases), the noise level's own
-    rows, then what failed. A public noisy case shows its scores even at full points: its F1 is worth reading."""
+    """The terminal table of a submission, its total (and grade, for the course's cases), each other level's own
+    rows, then what failed (and what a level shows even at full points, as the noise level its F1)."""
+    course = level_named(COURSE_LEVEL)
     width = max([20, *(len(case.name) for case in result.cases)])
     heading = f"{shown(result.submission)}: {shown(result.path)}"  # the student's names, escaped
     lines = [heading + (" (unchanged since the last run)" if result.reused else "")]
     if result.cases:
-        lines.append(f"  {'case':<{width}} verdict   E   C  points       time")
-        for case in result.cases:
-            lines.append(_case_row(case._replace(name=f"{case.name:<{width}}")))
+        lines.append(course.table_heading(width))
+        lines.extend(course.table_row(case, width) for case in result.cases)
         total = f"{result.total}/{result.max}"
         grade = f"   grade {result.grade}" if selection.graded else ""
-        lines.append(f"  {selection.label:<{width}} {'':<7} {'':>3} {'':>3} {total:>7}{grade}")
+        lines.append(course.table_total(selection.label, total, width) + grade)
         if not selection.graded:
             lines.append(selection.total_line(total))
-    lines.extend(noise_table_lines(result, width))
-    for case in result.cases:
-        if case.verdict is not Verdict.AC:
+    lines.extend(_extension_lines(result, width))
+    for case in result.all_cases:
+        if level_named(case.level).shows_notes(case):
             lines.extend(_case_notes(case))
-    for noisy in result.noise:
-        if noisy.verdict is not Verdict.AC or noisy.details:
-            lines.extend(_case_notes(noisy))
     if verbose_sandbox:
         lines.append(sandbox_text(result.sandbox))
     return "\n".join(lines)
 
 
 def format_summary_line(result: SubmissionResult, selection: CaseSelection = COURSE_CASES) -> str:
-    """One line per student, for a class."""
+    """One line per student, for a class: the course's total and verdicts, then each other level's."""
     verdicts = " ".join(case.verdict.value for case in result.cases)
     note = " (unchanged)" if result.reused else ""
     grade = f"grade {result.grade}" if selection.graded else selection.label
-    noise = noise_summary_text(result)
-    return f"{shown(result.submission):<24} {result.total:>4}/{result.max:<4} {grade}  {verdicts}{noise}{note}"
+    others = "".join(
+        f"  {name} {points_text(result.level_total(name))}/{result.level_max(name)} "
+        + " ".join(case.verdict.value for case in result.level_cases(name))
+        for name in result.extension_levels
+    )
+    return f"{shown(result.submission):<24} {result.total:>4}/{result.max:<4} {grade}  {verdicts}{others}{note}"

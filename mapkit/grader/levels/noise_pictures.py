@@ -1,9 +1,8 @@
-"""What a student sees of the noise level: its lines in the table, and its map drawn against the truth.
+"""The noise level's picture: a submission's final map drawn against the truth, for a person to read.
 
-The table gives the level its own rows under the E/C total, and its own
-total, which is not part of the course's total or grade. The picture
-(``--feedback DIR``, public cases) is the submission's final map, faded, in
-the course's colours, marked with the colours of ``mapkit.core.cells``:
+The picture (``--feedback DIR``, public cases) is the submission's final
+map, faded, in the course's colours, marked with the colours of
+``mapkit.core.cells``:
 
 * ``FALSE_OCCUPIED_COLOUR``: occupied cells with no true wall within a
   cell of them (noise taken for a wall, or a mover's trail left behind);
@@ -32,9 +31,7 @@ from PIL import Image
 from mapkit.core.atomic_write import write_bytes_atomically
 from mapkit.core.cells import FALSE_OCCUPIED_COLOUR, MISSED_WALL_COLOUR, OCCUPIED, TRAIL_COLOUR
 from mapkit.core.render import cells_to_rgb, write_map_png
-from mapkit.core.safe_text import safe_file_name
-from mapkit.grader.judge.results import NoiseCaseResult, SubmissionResult
-from mapkit.grader.levels.noise_score import near_cells, points_text
+from mapkit.grader.levels.noise_score import near_cells
 
 __all__ = [
     "NOISE_PICTURE_NAMES",
@@ -42,8 +39,6 @@ __all__ = [
     "noise_legend",
     "noise_marks",
     "noise_picture",
-    "noise_summary_text",
-    "noise_table_lines",
     "write_noise_pictures",
 ]
 
@@ -88,58 +83,24 @@ def noise_legend() -> str:
     )
 
 
-def _row(case: NoiseCaseResult, width: int) -> str:
-    f1 = f"{case.score.f1:.3f}" if case.score is not None else "-"
-    points = f"{points_text(case.points)}/{case.max_points}"
-    return f"  {case.name:<{width}} {case.verdict.value:<7} {f1:>7} {points:>7} {case.cpu_s:>8.2f} s"
-
-
-def noise_table_lines(result: SubmissionResult, width: int) -> list[str]:
-    """The noise level's rows under the table, and its total line; none when no noisy case was graded."""
-    if not result.noise:
-        return []
-    width = max([width, *(len(case.name) for case in result.noise)])
-    lines = ["  noise level (an extension: not part of the total or the grade)"]
-    lines.append(f"  {'case':<{width}} verdict      F1  points       time")
-    lines.extend(_row(case, width) for case in result.noise)
-    total = f"{points_text(result.noise_total)}/{result.noise_max}"
-    lines.append(f"  {'noise total':<{width}} {'':<7} {'':>7} {total:>7}")
-    return lines
-
-
-def noise_summary_text(result: SubmissionResult) -> str:
-    """The noise level's part of a class's one line per student ("" without noisy cases)."""
-    if not result.noise:
-        return ""
-    verdicts = " ".join(case.verdict.value for case in result.noise)
-    return f"  noise {points_text(result.noise_total)}/{result.noise_max} {verdicts}"
-
-
 def _write_picture(path: Path, picture: np.ndarray) -> None:
     buffer = io.BytesIO()
     Image.fromarray(picture).save(buffer, format="PNG")
     write_bytes_atomically(path, buffer.getvalue())
 
 
-def write_noise_pictures(result: SubmissionResult, directory: Path) -> list[tuple[NoiseCaseResult, list[Path]]]:
-    """The truth, the map and the map against the truth of every scored public noisy case, under ``directory``.
+def write_noise_pictures(folder: Path, got: np.ndarray, truth: np.ndarray, dynamic: np.ndarray) -> list[Path]:
+    """The truth, the map and the map against the truth (``NOISE_PICTURE_NAMES``) in ``folder``.
 
     A map that is not the truth's size is not drawn (its size came from the
     sandbox); the truth still is.
     """
-    written = []
-    for case in result.noise:
-        if case.maps is None or case.hidden:
-            continue
-        folder = directory / safe_file_name(result.submission) / safe_file_name(case.name)
-        folder.mkdir(parents=True, exist_ok=True)
-        truth_name, map_name, against_name = NOISE_PICTURE_NAMES
-        write_map_png(folder / truth_name, case.maps.truth)
-        paths = [folder / truth_name]
-        got = case.maps.got_map
-        if got.shape == case.maps.truth.shape:
-            write_map_png(folder / map_name, got)
-            _write_picture(folder / against_name, noise_picture(got, case.maps.truth, case.maps.dynamic))
-            paths += [folder / map_name, folder / against_name]
-        written.append((case, paths))
-    return written
+    folder.mkdir(parents=True, exist_ok=True)
+    truth_name, map_name, against_name = NOISE_PICTURE_NAMES
+    write_map_png(folder / truth_name, truth)
+    paths = [folder / truth_name]
+    if got.shape == truth.shape:
+        write_map_png(folder / map_name, got)
+        _write_picture(folder / against_name, noise_picture(got, truth, dynamic))
+        paths += [folder / map_name, folder / against_name]
+    return paths
