@@ -18,7 +18,8 @@ from conftest import REPO
 
 # Bottom up; a package may import from its own layer and the layers below. The longest prefix decides.
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("mapkit.core", "mapkit.grader.config"),  # config holds numbers only and imports nothing of the kit
+    # config holds numbers only, errors exception classes only, and neither imports anything of the kit.
+    ("mapkit.core", "mapkit.grader.config", "mapkit.grader.errors"),
     ("mapping_assignment", "mapkit.grader.sandbox"),
     ("mapkit.grader.judge", "mapkit.grader.levels"),
     ("mapkit.grader.outputs",),
@@ -119,6 +120,7 @@ def test_no_module_imports_by_name_but_those_named_here() -> None:
     [
         ("mapkit.core.cells", 0),
         ("mapkit.grader.config", 0),
+        ("mapkit.grader.errors", 0),
         ("mapkit.grader.sandbox.jail", 1),
         ("mapping_assignment.runner", 1),
         ("mapkit.grader.judge.suite", 2),

@@ -13,6 +13,7 @@ __all__ = [
     "cli",
     "config",
     "course_cases",
+    "errors",
     "judge",
     "levels",
     "outputs",
