@@ -32,6 +32,7 @@ from pathlib import Path
 
 from mapkit.core.case import case_folders
 from mapkit.core.json_fields import json_object, whole_number
+from mapkit.grader.errors import GraderError
 
 __all__ = [
     "COURSE_CASES_NAME",
@@ -50,7 +51,7 @@ _ABOUT = (
 )
 
 
-class CourseCasesError(ValueError):
+class CourseCasesError(GraderError, ValueError):
     """``course_cases.json`` cannot be read; the message names the file and the field."""
 
 

@@ -23,13 +23,14 @@ from pathlib import Path
 from typing import NamedTuple
 
 from mapkit.grader import config
+from mapkit.grader.judge.errors import JudgeError
 from mapkit.grader.sandbox.run import SubmissionFiles
 from mapping_assignment.submission import MAIN_NAME, MainFileError, find_main_file, python_files
 
 __all__ = ["MAIN_NAME", "Submission", "SubmissionsError", "find_submissions"]
 
 
-class SubmissionsError(ValueError):
+class SubmissionsError(JudgeError):
     """A path given as a submission does not exist or cannot be read."""
 
 

@@ -34,6 +34,7 @@ from mapkit.core.case import EXPECTED_DIR, Case, CaseError, case_folders, find_c
 from mapkit.core.course_log import LogFormatError
 from mapkit.core.expected import Expected, ExpectedError, read_expected
 from mapkit.grader import config
+from mapkit.grader.judge.errors import JudgeError
 from mapkit.grader.levels.noise_score import NoiseBandError, noise_points
 from mapkit.grader.levels.noise_truth import TRUTH_NAME, NoiseTruth, read_noise_truth
 
@@ -54,7 +55,7 @@ SUITES = ("public", "hidden", "all", "noise")
 ComputeExpected = Callable[[Case], Expected]
 
 
-class SuiteError(ValueError):
+class SuiteError(JudgeError):
     """The cases cannot be loaded; the message names the path and what to fix."""
 
 
