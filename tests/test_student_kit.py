@@ -88,7 +88,7 @@ KIT_LIBRARY = [
     *(
         f"grader/sandbox/{name}.py"
         for name in (
-            "__init__ captured_output cgroup child child_limits child_pool jail limits monitor "
+            "__init__ captured_output cgroup child child_limits child_pool errors jail limits monitor "
             "run run_cpu scan_watch seccomp_filter uid_claims uid_sandbox"
         ).split()
     ),

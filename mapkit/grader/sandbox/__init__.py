@@ -15,6 +15,7 @@ __all__ = [
     "child",
     "child_limits",
     "child_pool",
+    "errors",
     "jail",
     "limits",
     "monitor",

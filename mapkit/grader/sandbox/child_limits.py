@@ -22,12 +22,14 @@ import random
 import resource
 from pathlib import Path
 
+from mapkit.grader.sandbox.errors import SandboxBaseError
+
 __all__ = ["IsolationError", "count_tasks_of", "drop_privileges", "move_fd_out_of_the_way", "set_limits"]
 
 _PR_SET_NO_NEW_PRIVS = 38
 
 
-class IsolationError(RuntimeError):
+class IsolationError(SandboxBaseError):
     """A step that must succeed (dropping root, a limit) failed; the run must not go on."""
 
 

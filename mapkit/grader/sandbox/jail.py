@@ -84,9 +84,11 @@ JAIL_KIT_PATHS = (
     "mapkit/core",
     "mapkit/grader/__init__.py",
     "mapkit/grader/config.py",
+    "mapkit/grader/errors.py",  # child_limits' IsolationError derives from the sandbox's and the grader's bases
     "mapkit/grader/sandbox/__init__.py",
     "mapkit/grader/sandbox/child.py",
     "mapkit/grader/sandbox/child_limits.py",
+    "mapkit/grader/sandbox/errors.py",
     "mapkit/grader/sandbox/seccomp_filter.py",
 )
 # The whole environment inside the jail: one BLAS thread, so numpy starts no threads of its own.

@@ -73,6 +73,7 @@ from mapkit.core.run_facts import ScanFrame
 from mapkit.grader import config
 from mapkit.grader.sandbox import uid_sandbox
 from mapkit.grader.sandbox.cgroup import RunCgroup
+from mapkit.grader.sandbox.errors import SandboxBaseError
 from mapkit.grader.sandbox.jail import (
     JAIL_KIT,
     JAIL_SITE,
@@ -114,7 +115,7 @@ _INFO_BYTES = 64 * 1024
 _REAP_WAIT_S = 2.0  # for bubblewrap to reap the killed child before it is killed itself
 
 
-class SandboxError(RuntimeError):
+class SandboxError(SandboxBaseError):
     """The sandbox could not be set up; the message says why and what to do."""
 
 

@@ -46,6 +46,7 @@ import time
 from collections.abc import Callable, Sequence
 
 from mapkit.grader import config
+from mapkit.grader.sandbox.errors import SandboxBaseError
 
 __all__ = [
     "UidSandboxError",
@@ -155,7 +156,7 @@ print(json.dumps({"uid": os.getuid(), "seen": seen}))
 )
 
 
-class UidSandboxError(RuntimeError):
+class UidSandboxError(SandboxBaseError):
     """A check or a clean-up for a dedicated uid did not achieve what it must; the message says what is left."""
 
 
