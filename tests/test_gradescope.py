@@ -22,7 +22,7 @@ from mapkit.grader.sandbox_check.probes import LEAK_PROBE, PROBE_STUB
 from mapkit.gradescope import build
 from mapkit.gradescope.autograde import SubmissionProblem, find_mapping_file
 from mapkit.gradescope.build import build_autograder
-from mapkit.shipping.build_command import BuildError
+from mapkit.shipping.errors import BuildError
 
 RUN_TIMEOUT_S = 300  # a hung autograder fails the test instead of hanging CI
 TEST_KEYS = {"name", "score", "max_score", "visibility", "output"}

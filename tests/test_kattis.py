@@ -26,7 +26,7 @@ from mapkit.kattis.judging import expected_from_answer
 from mapkit.kattis.main import report_run
 from mapkit.kattis.output_validator import REPORT_START, validate
 from mapkit.kattis.report_text import MAGIC, ReportError, report_frames, report_text
-from mapkit.shipping.build_command import BuildError
+from mapkit.shipping.errors import BuildError
 from mapkit.shipping.kattis_build import build_package, grade_rules_text, main
 from mapkit.shipping.kattis_cases import ACCEPTED_SOLUTION
 

@@ -20,7 +20,8 @@ from packaging.utils import canonicalize_name
 
 from conftest import REPO
 from mapkit.gradescope import build
-from mapkit.gradescope.build import BuildError, read_constraints, requirements_text
+from mapkit.gradescope.build import read_constraints, requirements_text
+from mapkit.shipping.errors import BuildError
 
 if sys.version_info >= (3, 11):
     import tomllib

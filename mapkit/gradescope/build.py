@@ -39,8 +39,9 @@ from mapkit.core.case import EXPECTED_DIR, LOG_NAME, is_case_folder
 from mapkit.core.expected import BOUNDS_NAME, C_MAP_NAME, E_MAP_NAME, INFLATED_NAME
 from mapkit.grader import config
 from mapkit.grader.levels.noise_truth import DYNAMIC_NAME, SCORES_NAME, TRUTH_NAME
-from mapkit.shipping.build_command import BuildError, run_build
+from mapkit.shipping.build_command import run_build
 from mapkit.shipping.closure import ClosureError, module_closure
+from mapkit.shipping.errors import BuildError
 from mapkit.shipping.zip_file import deterministic_zip
 
 __all__ = [

@@ -1,12 +1,12 @@
-"""What every builder shares: its one error type and its command line's exit codes.
+"""What every builder shares: its command line's exit codes, and how its one error type ends a build.
 
 The student kit (``mapkit.student_kit.build``), the Gradescope autograder
 (``mapkit.gradescope.build``) and the Kattis package (``mapkit.shipping.kattis_build``)
 each parse their options, build, and print one line saying what they wrote.
 ``run_build`` does the rest the same way for all three: exit code 0 when the
 build was written, 1 when the repository fails one of the build's checks
-(``BuildError``, its message on stderr and nothing written), 2 for bad
-arguments (argparse's message).
+(``BuildError`` of ``mapkit.shipping.errors``, its message on stderr and
+nothing written), 2 for bad arguments (argparse's message).
 
 >>> import argparse
 >>> parser = argparse.ArgumentParser(prog="build")
@@ -28,11 +28,9 @@ import argparse
 import sys
 from collections.abc import Callable, Sequence
 
-__all__ = ["BuildError", "run_build"]
+from mapkit.shipping.errors import BuildError
 
-
-class BuildError(ValueError):
-    """A build cannot be made from this repository; the message names the file and what to do."""
+__all__ = ["run_build"]
 
 
 def run_build(

@@ -32,7 +32,7 @@ import sys
 from collections.abc import Iterable, Mapping
 from pathlib import Path, PurePosixPath
 
-from mapkit.shipping.build_command import BuildError
+from mapkit.shipping.errors import BuildError
 from mapkit.shipping.never_shipped import NEVER_SHIPPED
 
 __all__ = ["COURSE_NAMES", "ClosureError", "module_closure", "module_name", "repository_packages"]

@@ -53,8 +53,9 @@ from mapkit.core.atomic_write import write_text_atomically
 from mapkit.grader import config
 from mapkit.grader.judge.suite import SuiteError, find_case_paths, load_cases
 from mapkit.reference.catalogue import CatalogueError, Mistake, Step, by_name, mistake_text
-from mapkit.shipping.build_command import BuildError, run_build
+from mapkit.shipping.build_command import run_build
 from mapkit.shipping.closure import ClosureError, module_closure
+from mapkit.shipping.errors import BuildError
 from mapkit.shipping.kattis_cases import ACCEPTED_SOLUTION, CaseFiles, CaseFilesError, case_files
 
 __all__ = [

@@ -30,6 +30,7 @@ from mapkit.kattis.output_validator import validate
 from mapkit.kattis.report_text import ReportError
 from mapkit.reference.catalogue import BASE
 from mapkit.reference.outputs import compute_expected
+from mapkit.shipping.errors import BuildError
 from mapping_assignment.submission import SubmissionError
 
 __all__ = ["ACCEPTED_SOLUTION", "CaseFiles", "CaseFilesError", "case_files"]
@@ -38,7 +39,7 @@ __all__ = ["ACCEPTED_SOLUTION", "CaseFiles", "CaseFilesError", "case_files"]
 ACCEPTED_SOLUTION = BASE
 
 
-class CaseFilesError(ValueError):
+class CaseFilesError(BuildError):
     """A case cannot go into the package; the message names the case and what to do."""
 
 

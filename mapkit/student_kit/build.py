@@ -44,7 +44,8 @@ from mapkit.core.cells import DIFFERENCE_KINDS, UNUSUAL_DIFFERENCE
 from mapkit.grader import config
 from mapkit.grader.course_cases import COURSE_CASES_NAME, course_cases_text
 from mapkit.grader.outputs.difference_pictures import ZOOM_CELLS
-from mapkit.shipping.build_command import BuildError, run_build
+from mapkit.shipping.build_command import run_build
+from mapkit.shipping.errors import BuildError
 from mapkit.shipping.never_shipped import never_shipped
 from mapkit.shipping.zip_file import deterministic_zip
 from mapkit.student_kit.contents import (
