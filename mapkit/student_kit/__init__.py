@@ -6,6 +6,7 @@ See ``mapkit.student_kit.contents`` for exactly what goes into the kit and why.
 __all__ = [
     "build",
     "contents",
+    "errors",
     "hint_levels",
     "leak_check",
     "raytrace_cases",

@@ -50,6 +50,7 @@ from mapkit.core.expected import BOUNDS_NAME, C_MAP_NAME, E_MAP_NAME, INFLATED_N
 from mapkit.core.scan_changes import CHANGES_NAME
 from mapkit.grader.levels.noise_truth import DYNAMIC_NAME, SCORES_NAME, TRUTH_NAME
 from mapkit.shipping.closure import ClosureError, module_closure
+from mapkit.student_kit.errors import StudentKitError
 from mapkit.student_kit.template import Raytrace
 
 __all__ = [
@@ -106,7 +107,7 @@ _KIT_FILES_DIR = "mapkit/student_kit/kit_files"
 _RAYTRACE_CHECK_SOURCE = "mapkit/student_kit/raytrace_check.py"
 
 
-class ContentsError(ValueError):
+class ContentsError(StudentKitError):
     """A file the kit needs is missing from the repository, or imports what it must not; the message names it."""
 
 

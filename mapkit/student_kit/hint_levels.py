@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import ast
 
+from mapkit.student_kit.errors import StudentKitError
+
 __all__ = ["COURSE_DOCSTRINGS", "HintsError", "course_hints"]
 
 # The methods' docstrings at the course level, without the indentation of the file.
@@ -87,7 +89,7 @@ dx * dx + dy * dy <= self.radius * self.radius around a cell (x, y).
 }
 
 
-class HintsError(ValueError):
+class HintsError(StudentKitError):
     """The student file is not shaped as expected; the message names the file, the line and what to fix."""
 
 

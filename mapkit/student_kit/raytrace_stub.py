@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import ast
 
+from mapkit.student_kit.errors import StudentKitError
+
 __all__ = ["NOT_WRITTEN_MESSAGE", "SPECIFICATION", "RaytraceStubError", "stub_raytrace"]
 
 # The message, in the pieces the stub's source spells it in (no quotes or backslashes in them).
@@ -53,7 +55,7 @@ start == end. Any order of the cells is fine; return a list of (x, y)
 tuples of ints."""
 
 
-class RaytraceStubError(ValueError):
+class RaytraceStubError(StudentKitError):
     """The student file is not shaped as expected; the message names the file, the line and what to fix."""
 
 

@@ -25,6 +25,8 @@ import re
 from collections.abc import Mapping
 from typing import Literal, NamedTuple
 
+from mapkit.student_kit.errors import StudentKitError
+
 __all__ = ["HINT_LEVELS", "VARIANTS", "Hints", "KitVariant", "Raytrace", "TemplateError", "render_template"]
 
 Raytrace = Literal["given", "stub"]
@@ -45,7 +47,7 @@ _END = "@@end"
 _PLACEHOLDER = re.compile(r"\{\{([a-z_]+)\}\}")
 
 
-class TemplateError(ValueError):
+class TemplateError(StudentKitError):
     """A template is malformed; the message names its file and line."""
 
 
