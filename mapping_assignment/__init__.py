@@ -8,6 +8,7 @@ run scan by scan (``replay``).
 __all__ = [
     "bag_errors",
     "course_imports",
+    "errors",
     "first_difference",
     "grid_map",
     "local",

@@ -12,6 +12,8 @@ import enum
 import os
 from pathlib import Path
 
+from .errors import AssignmentError
+
 __all__ = ["BagError", "BagProblem"]
 
 
@@ -29,7 +31,7 @@ class BagProblem(enum.Enum):
     BAD_RECORDING = "bad recording"
 
 
-class BagError(Exception):
+class BagError(AssignmentError):
     """A bag could not be read or written; ``str(err)`` starts with the bag's path.
 
     >>> err = BagError(BagProblem.EMPTY, "run.bag", "holds no messages; record the run again")

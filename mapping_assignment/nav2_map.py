@@ -50,6 +50,7 @@ from PIL import Image, UnidentifiedImageError
 
 from mapkit.core.atomic_write import write_bytes_atomically, write_text_atomically
 
+from .errors import AssignmentError
 from .ros_cells import ROS_FREE, ROS_OCCUPIED, ROS_UNKNOWN, to_ros_values
 
 __all__ = [
@@ -84,7 +85,7 @@ MapMode = Literal["trinary", "scale", "raw"]
 MAP_MODES: tuple[MapMode, ...] = get_args(MapMode)
 
 
-class MapFileError(ValueError):
+class MapFileError(AssignmentError, ValueError):
     """A map's image cannot be read; the message names the file."""
 
 

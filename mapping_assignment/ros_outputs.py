@@ -29,6 +29,7 @@ import numpy as np
 from mapkit.core.case import Case
 
 from .bag_errors import BagError
+from .errors import AssignmentError
 from .nav2_map import INFLATED_SUFFIX, save_run_maps
 from .ros_bag import Storage, check_bag_path, rosbags_problem
 from .ros_cells import CELL_VALUES
@@ -43,7 +44,7 @@ _ROS2_FILE_SUFFIXES = (".mcap", ".db3")
 ScanHook = Callable[[int, Any, Any], None]
 
 
-class RosOutputError(ValueError):
+class RosOutputError(AssignmentError, ValueError):
     """An option of the ROS outputs is wrong, or an output cannot be written; the message says which and why."""
 
 

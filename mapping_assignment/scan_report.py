@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from mapkit.core.run_facts import encode_scan
+from mapping_assignment.errors import AssignmentError
 from mapping_assignment.grid_map import GridMap
 
 __all__ = ["ScanReporter", "WrongMapError", "read_inflated", "read_update", "update_facts"]
@@ -35,7 +36,7 @@ _cells_of = GridMap.cells
 _LARGEST_FIELD = 2**62
 
 
-class WrongMapError(Exception):
+class WrongMapError(AssignmentError):
     """``update_map`` returned something that is not the map."""
 
 

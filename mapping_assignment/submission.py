@@ -26,6 +26,7 @@ from typing import Any
 from mapkit.core.cells import MAPPING_ARGUMENTS
 
 from .course_imports import install_course_modules
+from .errors import AssignmentError
 
 __all__ = [
     "COUNTING_CLASS",
@@ -49,7 +50,7 @@ _MAPPING_CLASS = b"class Mapping"
 _LARGEST_SOURCE = 16 * 2**20  # bytes of a file searched for class Mapping
 
 
-class MainFileError(ValueError):
+class MainFileError(AssignmentError, ValueError):
     """A submitted folder holds no file to grade, or more than one; the message says what it holds."""
 
 
@@ -86,7 +87,7 @@ def find_main_file(folder: Path, ignore: Collection[str] = ()) -> Path:
     raise MainFileError(f"no {MAIN_NAME} and no single .py file defining class Mapping in {folder} (found: {found})")
 
 
-class SubmissionError(Exception):
+class SubmissionError(AssignmentError):
     """The submission failed; ``phase`` says where, ``details`` is its traceback."""
 
     def __init__(self, phase: str, details: str) -> None:

@@ -57,6 +57,7 @@ MAPPING_ASSIGNMENT = [
     "__main__.py",
     "bag_errors.py",
     "course_imports.py",
+    "errors.py",
     "first_difference.py",
     "grid_map.py",
     "local/__init__.py",

@@ -36,6 +36,7 @@ from typing import Any, NamedTuple
 
 from mapkit.core.case import COURSE_PARAMS
 from mapkit.core.cells import Cell
+from mapping_assignment.errors import AssignmentError
 from mapping_assignment.submission import SubmissionError, load_submission, make_mapping, student_traceback
 
 __all__ = [
@@ -80,7 +81,7 @@ class Traversal(NamedTuple):
     expected: tuple[Cell, ...]  # the cells of the course's raytrace
 
 
-class SegmentDataError(ValueError):
+class SegmentDataError(AssignmentError, ValueError):
     """The segments file is missing or damaged; the message names it and says what to do."""
 
 
