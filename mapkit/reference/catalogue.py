@@ -37,6 +37,8 @@ from enum import Enum
 from pathlib import Path
 from typing import Literal, NamedTuple
 
+from mapkit.reference.errors import ReferenceSolutionError
+
 __all__ = [
     "BASE",
     "MISTAKES",
@@ -67,7 +69,7 @@ class Step(Enum):
     INFLATION = "inflate_map"
 
 
-class CatalogueError(ValueError):
+class CatalogueError(ReferenceSolutionError):
     """A mistake does not apply to the base solution, or a name is unknown; the message says which and what to do."""
 
 

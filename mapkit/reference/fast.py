@@ -33,6 +33,7 @@ import numpy as np
 from mapkit.core.case import MapParams
 from mapkit.core.cells import C_SPACE, FREE, OCCUPIED, UNKNOWN
 from mapkit.core.course_log import ScanRecord
+from mapkit.reference.errors import ReferenceSolutionError
 from mapping_assignment.runner import new_grid_map
 
 __all__ = [
@@ -55,7 +56,7 @@ MAX_CELL_OFFSET = 2**29
 _BATCH_CELLS = 1 << 20
 
 
-class ReferenceMapsError(ValueError):
+class ReferenceMapsError(ReferenceSolutionError):
     """A log line cannot be mapped (a non-finite or absurdly far pose or hit).
 
     The message names the log line and what to check.
