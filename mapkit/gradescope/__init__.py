@@ -12,4 +12,5 @@ stay out of the zip: the expected outputs are precomputed.
 __all__ = [
     "autograde",
     "build",
+    "errors",
 ]

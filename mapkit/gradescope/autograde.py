@@ -46,6 +46,7 @@ from mapkit.grader.outputs.table import format_submission
 from mapkit.grader.sandbox.cgroup import available_cores
 from mapkit.grader.sandbox.jail import SandboxMode, choose_mode, requested_mode
 from mapkit.grader.sandbox.run import PACKAGE_ROOT, Limits, refuse_readable_secrets
+from mapkit.gradescope.errors import GradescopeError
 
 __all__ = [
     "DEFAULT_ROOT",
@@ -67,7 +68,7 @@ DEFAULT_TIME_BUDGET_S = 480.0
 _SKIPPED_FOLDERS = ("__MACOSX", "__pycache__")  # what archivers and interpreters add beside a student's files
 
 
-class SubmissionProblem(Exception):
+class SubmissionProblem(GradescopeError):
     """The submission cannot be graded; the message tells the student what to fix."""
 
 
