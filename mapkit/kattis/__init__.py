@@ -13,6 +13,7 @@ and how a report is scored (``judging``).
 
 __all__ = [
     "case_input",
+    "errors",
     "input_validator",
     "judging",
     "main",

@@ -26,6 +26,7 @@ from typing import Any
 
 from mapkit.core.case import MapParams
 from mapkit.core.course_log import LogFormatError, ScanRecord, format_record, parse_log_text
+from mapkit.kattis.errors import KattisError
 
 __all__ = ["CaseInputError", "format_case_input", "params_line", "parse_case_input", "parse_params_line"]
 
@@ -33,7 +34,7 @@ _WHOLE_FIELDS = {"width": 1, "height": 1, "radius": 0}  # field: least value
 _NUMBER_FIELDS = ("resolution", "origin_x", "origin_y", "origin_yaw")
 
 
-class CaseInputError(ValueError):
+class CaseInputError(KattisError):
     """A test case input is not in the format; the message names the source, the line and the field."""
 
 

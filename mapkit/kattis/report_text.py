@@ -28,6 +28,8 @@ import base64
 import binascii
 import zlib
 
+from mapkit.kattis.errors import KattisError
+
 __all__ = ["LINE_CHARS", "MAGIC", "MAX_FRAME_BYTES", "ReportError", "report_frames", "report_text"]
 
 MAGIC = b"mapping-report 2\n"
@@ -36,7 +38,7 @@ LINE_CHARS = 76
 MAX_FRAME_BYTES = 256 * 2**20
 
 
-class ReportError(ValueError):
+class ReportError(KattisError):
     """The output is not a report of the judge's ``main.py``; the message says where it is not."""
 
 
