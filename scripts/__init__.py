@@ -4,6 +4,7 @@ __all__ = [
     "bag2txt",
     "bag_writer",
     "case_dirs",
+    "errors",
     "make_case",
     "make_noise_testcases",
     "make_testcases",

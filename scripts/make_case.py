@@ -30,6 +30,7 @@ from pathlib import Path
 from mapkit.core.case import COURSE_PARAMS, MapParams
 from scripts.case_dirs import build_case_directory
 from scripts.case_specs import CaseSpec
+from scripts.errors import ScriptError
 from scripts.make_testcases import generate_case
 from scripts.simulate import (
     ConfigError,
@@ -52,7 +53,7 @@ _SIGNED_FLAGS = ("--origin", "--laser", "--waypoints")  # their values may start
 _SAFE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,99}")
 
 
-class ArgumentProblem(ValueError):
+class ArgumentProblem(ScriptError, ValueError):
     """An argument that parsed but cannot be used; ``flag`` names it."""
 
     def __init__(self, flag: str, reason: str) -> None:

@@ -56,6 +56,7 @@ from mapkit.grader.judge.suite import count_cases
 from mapkit.grader.sandbox.cgroup import available_cores
 from mapkit.grader.sandbox.jail import MODE_NAMES
 from scripts.case_dirs import build_case_directory
+from scripts.errors import ScriptError
 from scripts.make_testcases import write_candidate_case
 from scripts.procedural import Candidate, EdgeCoverage, Refusal, draw_candidate, edge_coverage
 from scripts.procedural.repeats import PublicRuns, case_poses, load_public_runs
@@ -71,7 +72,7 @@ DEFAULT_MIN_CASES = 4  # the course's hidden cases, when there is no testcases/h
 Auditor = Callable[[Path, Sequence[Entry]], Matrix]  # grades the entries (control first) on one case
 
 
-class TermError(RuntimeError):
+class TermError(ScriptError, RuntimeError):
     """No set could be made: the message says which mistakes no candidate caught and what to try."""
 
 

@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 from mapkit.core.json_fields import json_object, whole_number
+from scripts.errors import ScriptError
 
 __all__ = [
     "RECORD_NAME",
@@ -37,7 +38,7 @@ __all__ = [
 RECORD_NAME = "term.json"  # in the hidden folder: an installed term's recipe
 
 
-class TermRecordError(ValueError):
+class TermRecordError(ScriptError, ValueError):
     """A term record cannot be read or no longer makes its cases; the message names the file and field."""
 
 

@@ -25,6 +25,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn, get_args
 
+from .errors import SimulatorError
 from .outputs import BagStorage, BagWriteError, log_text, write_recording_bag, write_text_log
 from .scan_model import ConfigError, Mount, ScanConfig, TooClose
 from .simulation import OdomConfig, SimulationError, simulate, simulate_twin
@@ -50,7 +51,7 @@ _SCAN_FLAGS = {
 }
 
 
-class UsageError(Exception):
+class UsageError(SimulatorError):
     """The command line is wrong; the message is the one line to show."""
 
 

@@ -10,6 +10,7 @@ from typing import Literal
 from mapkit.core.course_log import format_record, write_log
 from scripts.recording import Recording, pair_scans
 
+from .errors import SimulatorError
 from .scan_model import Mount
 
 __all__ = ["BagStorage", "BagWriteError", "log_text", "write_recording_bag", "write_text_log"]
@@ -17,7 +18,7 @@ __all__ = ["BagStorage", "BagWriteError", "log_text", "write_recording_bag", "wr
 BagStorage = Literal["rosbag1", "sqlite3", "mcap"]
 
 
-class BagWriteError(Exception):
+class BagWriteError(SimulatorError):
     """The bag writer refused or failed; the message starts with the bag's path and says what to do."""
 
 

@@ -33,6 +33,8 @@ import numpy as np
 
 from scripts.recording import ScanValues
 
+from .errors import SimulatorError
+
 __all__ = [
     "COURSE_ANGLE_MAX",
     "COURSE_SCAN",
@@ -50,7 +52,7 @@ COURSE_ANGLE_MAX = 6.28319  # the TurtleBot3 LDS-01 Gazebo model's max_angle
 TooClose = Literal["inf", "-inf", "nan", "zero", "keep"]
 
 
-class ConfigError(ValueError):
+class ConfigError(SimulatorError, ValueError):
     """A setting is out of its range; ``field`` names it, so a CLI can name its flag instead."""
 
     def __init__(self, field: str, reason: str) -> None:

@@ -28,6 +28,7 @@ import numpy as np
 
 from scripts.recording import OdomSample, Recording, ScanSample
 
+from .errors import SimulatorError
 from .movers import mover_circles
 from .raycast import cast_rays, cast_rays_to_segments
 from .scan_model import COURSE_SCAN, ConfigError, ScanConfig, beam_angles, measure, scan_header
@@ -54,7 +55,7 @@ JITTER_STREAM = 1  # the generators of noise_stream: the beams' angular jitter,
 SURFACE_STREAM = 2  # and the wrong readings of glass and mirrors
 
 
-class SimulationError(ValueError):
+class SimulationError(SimulatorError, ValueError):
     """The run cannot be simulated as asked; the message says what to change."""
 
 

@@ -22,6 +22,8 @@ from typing import Literal, NamedTuple, TypeVar
 
 import numpy as np
 
+from .errors import SimulatorError
+
 __all__ = [
     "TURTLEBOT3_LIMITS",
     "DriveLimits",
@@ -36,7 +38,7 @@ __all__ = [
 ]
 
 
-class TrajectoryError(ValueError):
+class TrajectoryError(SimulatorError, ValueError):
     """A trajectory cannot be followed; the message says which waypoint or sample and why."""
 
 

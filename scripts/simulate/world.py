@@ -61,6 +61,7 @@ from PIL import Image, UnidentifiedImageError
 from mapping_assignment.nav2_map import MapFileError
 from mapping_assignment.ros_cells import ROS_OCCUPIED
 
+from .errors import SimulatorError
 from .map_server import MapServerMap, load_map_server_map
 from .movers import Mover
 from .surfaces import DEFAULT_RATES, Surface, SurfaceKind, Surfaces, surfaces_of
@@ -96,7 +97,7 @@ MAP_SUFFIXES = (".yaml", ".yml")
 _TOP_KEYS = ("name", "description", "walls", "boxes", "circles", "polygons", "occupancy", "trajectory", "movers")
 
 
-class WorldError(ValueError):
+class WorldError(SimulatorError, ValueError):
     """A world file is not valid; the message names the file and the JSON path of the bad field."""
 
 
