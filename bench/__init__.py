@@ -24,6 +24,7 @@ __all__ = [
     "bag_overhead",
     "class_fixture",
     "class_throughput",
+    "errors",
     "grader_overhead",
     "grader_process",
     "inputs",

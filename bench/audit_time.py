@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 from typing import NamedTuple
 
+from .errors import BenchError
 from .inputs import REPO
 
 __all__ = ["QUICK_CASE", "QUICK_MISTAKES", "AuditTime", "AuditTimeError", "measure_audit_time"]
@@ -24,7 +25,7 @@ QUICK_MISTAKES = ("round_cells", "rectangle_one_short", "square_inflation")
 _TAIL_CHARACTERS = 2000
 
 
-class AuditTimeError(RuntimeError):
+class AuditTimeError(BenchError, RuntimeError):
     """The audit could not run; the message holds its command and the end of its error output."""
 
 

@@ -16,6 +16,7 @@ from typing import NamedTuple
 
 from mapping_assignment.run_command import main
 
+from .errors import BenchError
 from .reference_speed import READABLE_REFERENCE
 from .timing import Timing, time_alternating
 
@@ -24,7 +25,7 @@ __all__ = ["BAG_TARGET", "BagOverhead", "BagOverheadError", "measure_bag_overhea
 BAG_TARGET = 0.30  # the issue's limit: the bag adds at most 30 % to the run
 
 
-class BagOverheadError(RuntimeError):
+class BagOverheadError(BenchError, RuntimeError):
     """A run of the runner failed; the message holds what it printed."""
 
 

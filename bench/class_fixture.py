@@ -18,6 +18,8 @@ from typing import NamedTuple
 
 from mapkit.reference.catalogue import BASE, by_name
 
+from .errors import BenchError
+
 __all__ = [
     "CORRECT",
     "SOLUTION",
@@ -33,7 +35,7 @@ __all__ = [
 SOLUTION = BASE
 
 
-class FixtureError(ValueError):
+class FixtureError(BenchError, ValueError):
     """A variant's snippet is not in the solution exactly once: update the variant."""
 
 

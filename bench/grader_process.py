@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NamedTuple
 
+from .errors import BenchError
 from .inputs import REPO
 
 __all__ = ["GraderProcess", "GraderProcessError", "run_grader"]
@@ -22,7 +23,7 @@ __all__ = ["GraderProcess", "GraderProcessError", "run_grader"]
 _TAIL_CHARACTERS = 2000
 
 
-class GraderProcessError(RuntimeError):
+class GraderProcessError(BenchError, RuntimeError):
     """The grader did not run to the end; the message holds its command and the end of its error output."""
 
 

@@ -16,6 +16,8 @@ from mapkit.core.case import DESCRIPTION_NAME, EXPECTED_DIR, LOG_NAME, PARAMS_NA
 from mapkit.core.expected import write_expected
 from mapkit.reference.outputs import compute_expected
 
+from .errors import BenchError
+
 __all__ = [
     "OFFICIAL",
     "QUICK_PARSE_LINES",
@@ -42,7 +44,7 @@ _PARSE_FALLBACK = TESTCASES / "public" / "square_room" / LOG_NAME
 _STARTUP_SOURCE = TESTCASES / "public" / "square_room"
 
 
-class InputsError(FileNotFoundError):
+class InputsError(BenchError, FileNotFoundError):
     """A file the bench needs is missing; the message names it and says what to do."""
 
 

@@ -26,6 +26,7 @@ from mapkit.grader.sandbox.jail import SandboxMode
 from mapkit.grader.sandbox.monitor import RunStatus
 from mapkit.grader.sandbox.run import Limits, SubmissionFiles, run_in_sandbox
 
+from .errors import BenchError
 from .sandbox_modes import BASELINE, JAIL, bubblewrap_version
 from .timing import Timing, time_alternating
 
@@ -34,7 +35,7 @@ __all__ = ["TRIVIAL_SUBMISSION", "ModeStartup", "SandboxStartup", "StartupError"
 TRIVIAL_SUBMISSION = Path(__file__).with_name("trivial_submission.py")
 
 
-class StartupError(RuntimeError):
+class StartupError(BenchError, RuntimeError):
     """A run of the trivial submission did not reach ``done``; the message says how it ended."""
 
 
