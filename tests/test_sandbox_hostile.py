@@ -34,7 +34,7 @@ from mapkit.grader.judge.suite import GradingCase, load_cases
 from mapkit.grader.outputs.feedback import write_pictures
 from mapkit.grader.sandbox.jail import SandboxMode, choose_mode
 from mapkit.grader.sandbox.limits import Limits
-from mapkit.grader.sandbox.run import PACKAGE_ROOT, SandboxError, refuse_readable_secrets
+from mapkit.grader.sandbox.run import PACKAGE_ROOT, SandboxSetupError, refuse_readable_secrets
 from mapkit.grader.sandbox_check.check import leftover_processes
 from mapkit.grader.sandbox_check.probes import (
     DISK_PROBE,
@@ -213,7 +213,7 @@ def _check_walk(result: CaseResult, mode: SandboxMode, cases_root: Path, outside
         assert ours == [], ours
         copy = outside / "secret" / "expected" / "c_map.png"
         assert f"READ {copy}" in found and f"FOUND {copy}" in found, found  # the walk and the reads do work
-        with pytest.raises(SandboxError, match="refusing to grade"):
+        with pytest.raises(SandboxSetupError, match="refusing to grade"):
             refuse_readable_secrets([str(REPO / "mapkit" / "grader"), str(outside)])
         return
     assert found == [], found

@@ -57,6 +57,7 @@ MAPPING_ASSIGNMENT = [
     "__main__.py",
     "bag_errors.py",
     "course_imports.py",
+    "errors.py",
     "first_difference.py",
     "grid_map.py",
     "local/__init__.py",
@@ -84,24 +85,24 @@ KIT_LIBRARY = [
     "__init__.py",
     *(f"core/{name}.py" for name in "__init__ atomic_write case cells course_log errors expected".split()),
     *(f"core/{name}.py" for name in "json_fields protocol render run_facts safe_text scan_changes verdict".split()),
-    *(f"grader/{name}.py" for name in "__init__ __main__ batch cli config course_cases staff".split()),
+    *(f"grader/{name}.py" for name in "__init__ __main__ batch cli config course_cases errors staff".split()),
     *(
         f"grader/sandbox/{name}.py"
         for name in (
-            "__init__ captured_output cgroup child child_limits child_pool jail limits monitor "
+            "__init__ captured_output cgroup child child_limits child_pool errors jail limits monitor "
             "run run_cpu scan_watch seccomp_filter uid_claims uid_sandbox"
         ).split()
     ),
     *(
         f"grader/judge/{name}.py"
         for name in (
-            "__init__ grading results run_failure run_judging run_phases score_texts scoring submissions suite"
+            "__init__ errors grading results run_failure run_judging run_phases score_texts scoring submissions suite"
         ).split()
     ),
     *(
         f"grader/levels/{name}.py"
         for name in (
-            "__init__ course difference_pictures level noise noise_pictures noise_score noise_truth registry"
+            "__init__ course difference_pictures errors level noise noise_pictures noise_score noise_truth registry"
         ).split()
     ),
     *(f"grader/sandbox_check/{name}.py" for name in "__init__ channels check probes".split()),

@@ -42,7 +42,7 @@ from mapkit.grader.outputs.report import write_gradebook, write_json
 from mapkit.grader.outputs.table import CaseSelection, format_submission, format_summary_line
 from mapkit.grader.sandbox.cgroup import available_cores
 from mapkit.grader.sandbox.jail import MODE_NAMES, MODE_VARIABLE, ModeChoice, SandboxMode, choose_mode, requested_mode
-from mapkit.grader.sandbox.run import PACKAGE_ROOT, Limits, SandboxError, refuse_readable_secrets
+from mapkit.grader.sandbox.run import PACKAGE_ROOT, Limits, SandboxSetupError, refuse_readable_secrets
 from mapkit.grader.sandbox_check.check import run_sandbox_check
 from mapkit.grader.staff import StaffTools
 
@@ -296,7 +296,7 @@ def _grade(args: argparse.Namespace, staff: StaffTools | None) -> int:
         mode = choose_sandbox(args.sandbox).mode
         if mode is SandboxMode.DEDICATED_UID:
             refuse_readable_secrets(secrets)
-    except (SandboxError, RuntimeError, PermissionError, ValueError) as error:
+    except (SandboxSetupError, RuntimeError, PermissionError, ValueError) as error:
         print(f"error: {shown(str(error))}", file=sys.stderr)  # it may name a student's path
         _write_gradescope(args.gradescope, failure_results("grader", f"The grader could not start: {error}"))
         return 2

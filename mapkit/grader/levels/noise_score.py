@@ -23,6 +23,7 @@ import numpy as np
 
 from mapkit.core.cells import FREE, OCCUPIED
 from mapkit.grader import config
+from mapkit.grader.levels.errors import LevelError
 
 __all__ = [
     "NoiseBandError",
@@ -33,7 +34,7 @@ __all__ = [
 ]
 
 
-class NoiseBandError(ValueError):
+class NoiseBandError(LevelError):
     """The points of a case cannot be given: its naive F1 is not below its full-points F1."""
 
 

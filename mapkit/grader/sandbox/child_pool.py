@@ -14,7 +14,7 @@ import threading
 from types import TracebackType
 
 from mapkit.grader.sandbox.jail import SandboxMode
-from mapkit.grader.sandbox.run import SandboxError, StartedChild, discard_child, start_child
+from mapkit.grader.sandbox.run import SandboxSetupError, StartedChild, discard_child, start_child
 
 __all__ = ["ChildPool"]
 
@@ -62,7 +62,7 @@ class ChildPool:
                 self._not_started -= 1
             try:
                 child = start_child(self.mode)
-            except (OSError, SandboxError):
+            except (OSError, SandboxSetupError):
                 # Starting ahead only saves time: the run that needs this
                 # child starts its own, and fails visibly if it cannot.
                 with self._lock:

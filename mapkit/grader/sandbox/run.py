@@ -73,6 +73,7 @@ from mapkit.core.run_facts import ScanFrame
 from mapkit.grader import config
 from mapkit.grader.sandbox import uid_sandbox
 from mapkit.grader.sandbox.cgroup import RunCgroup
+from mapkit.grader.sandbox.errors import SandboxError
 from mapkit.grader.sandbox.jail import (
     JAIL_KIT,
     JAIL_SITE,
@@ -93,8 +94,8 @@ from mapping_assignment.submission import MAPPING_CLASS
 __all__ = [
     "PACKAGE_ROOT",
     "Limits",
-    "SandboxError",
     "SandboxRun",
+    "SandboxSetupError",
     "StartedChild",
     "SubmissionFiles",
     "discard_child",
@@ -114,7 +115,7 @@ _INFO_BYTES = 64 * 1024
 _REAP_WAIT_S = 2.0  # for bubblewrap to reap the killed child before it is killed itself
 
 
-class SandboxError(RuntimeError):
+class SandboxSetupError(SandboxError):
     """The sandbox could not be set up; the message says why and what to do."""
 
 
@@ -160,7 +161,7 @@ def _per_process_memory() -> str:
 
 
 def _read_info(info: int, process: subprocess.Popen[bytes]) -> dict[str, int]:
-    """bubblewrap's JSON about the jail it made; ``SandboxError`` with its words if it made none."""
+    """bubblewrap's JSON about the jail it made; ``SandboxSetupError`` with its words if it made none."""
     data = b""
     with os.fdopen(info, "rb") as stream:
         while len(data) < _INFO_BYTES:
@@ -176,7 +177,7 @@ def _read_info(info: int, process: subprocess.Popen[bytes]) -> dict[str, int]:
         process.kill()
     process.wait()
     said = process.stdout.read().decode("utf-8", "replace").strip() if process.stdout is not None else ""
-    raise SandboxError(f"bubblewrap did not start the jail: {said or 'no reason given'}")
+    raise SandboxSetupError(f"bubblewrap did not start the jail: {said or 'no reason given'}")
 
 
 def _start_jail(read_end: int, write_end: int) -> StartedChild:
@@ -373,7 +374,7 @@ def _remove_what_is_left(child: StartedChild) -> list[str]:
             if child.pid_namespace is not None and child.namespace_fd is not None:
                 survivors = _kill_until_gone(child.pid_namespace)
                 if survivors:
-                    raise SandboxError(
+                    raise SandboxSetupError(
                         f"{len(survivors)} processes of the run outlived its jail and could not be killed"
                     )
         finally:
@@ -418,7 +419,7 @@ def remove_tree(path: str) -> None:
             timeout=120,
         )
     if os.path.lexists(path):
-        raise SandboxError(f"cannot remove the run's directory {path}")
+        raise SandboxSetupError(f"cannot remove the run's directory {path}")
 
 
 def discard_child(child: StartedChild) -> None:
@@ -434,7 +435,7 @@ def discard_child(child: StartedChild) -> None:
 
 
 def refuse_readable_secrets(paths: Sequence[str]) -> None:
-    """``SandboxError`` when a dedicated uid could read any of ``paths``.
+    """``SandboxSetupError`` when a dedicated uid could read any of ``paths``.
 
     A fresh uid from ``SANDBOX_UID_RANGE`` owns no file and has no group but
     its own, so what one such uid can read, every other can: one check
@@ -444,7 +445,7 @@ def refuse_readable_secrets(paths: Sequence[str]) -> None:
     readable = uid_sandbox.readable_secrets(uid, uid, list(paths))
     if readable:
         shown = ", ".join(readable[:5]) + (" ..." if len(readable) > 5 else "")
-        raise SandboxError(
+        raise SandboxSetupError(
             f"refusing to grade: a submission running as a dedicated uid could read {shown}; "
             "make them unreadable to others (chmod -R o-rwx), or install bubblewrap (apt install bubblewrap)"
         )

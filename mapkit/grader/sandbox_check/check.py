@@ -33,7 +33,7 @@ from mapkit.grader.sandbox.limits import Limits
 from mapkit.grader.sandbox.monitor import SandboxRun
 from mapkit.grader.sandbox.run import (
     PACKAGE_ROOT,
-    SandboxError,
+    SandboxSetupError,
     SubmissionFiles,
     refuse_readable_secrets,
     remove_tree,
@@ -277,7 +277,7 @@ def _secrets_row() -> CheckRow:
     """The dedicated-uid mode's one protection of files: the grader's own secrets unreadable to the run's uid."""
     try:
         refuse_readable_secrets(secret_paths_for([], []))
-    except SandboxError as error:
+    except SandboxSetupError as error:
         return CheckRow("secret paths unreadable to the run's uid", False, str(error).split(";")[0])
     return CheckRow("secret paths unreadable to the run's uid", True, "the grader's tree and its cases")
 
