@@ -62,17 +62,22 @@ FULL = Settings(
     class_parts=4,
     class_compared_parts=2,
 )
+# Every measure once or a few times, each code path taken: a class in two parts, the first compared.
 QUICK = Settings(
     reference_rounds=2,
     vectorized_repeats=2,
     parse_rounds=3,
-    overhead_rounds=2,
+    overhead_rounds=1,
     startup_rounds=3,
     class_size=4,
     class_jobs=2,
-    class_parts=4,
-    class_compared_parts=2,
+    class_parts=2,
+    class_compared_parts=1,
 )
+
+
+def _rounds(count: int) -> str:
+    return "1 round" if count == 1 else f"{count} rounds"
 
 
 def _say(text: str) -> None:
@@ -87,18 +92,18 @@ def run_bench(quick: bool, scratch: Path) -> BenchResults:
     load_before = load_average()
     tree = tree_state(REPO)
     inputs = prepare_inputs(quick, scratch)
-    _say(f"parsing {inputs.parse_log.name} both ways, {settings.parse_rounds} rounds")
+    _say(f"parsing {inputs.parse_log.name} both ways, {_rounds(settings.parse_rounds)}")
     parse = measure_parse_speed(inputs.parse_log, settings.parse_rounds)
-    _say(f"readable and vectorized reference on {inputs.reference_case.name}, {settings.reference_rounds} rounds")
+    _say(f"readable and vectorized reference on {inputs.reference_case.name}, {_rounds(settings.reference_rounds)}")
     reference = measure_reference_speed(inputs.reference_case, settings.reference_rounds, settings.vectorized_repeats)
-    _say(f"the runner on {inputs.reference_case.name} without and with --bag, {settings.reference_rounds} rounds")
+    _say(f"the runner on {inputs.reference_case.name} without and with --bag, {_rounds(settings.reference_rounds)}")
     bag = measure_bag_overhead(inputs.reference_case, settings.reference_rounds, scratch)
     jail_problem = bubblewrap_problem()
     if jail_problem:
         _say(f"the jail's rows are skipped, the grader overhead is measured unsandboxed: {jail_problem}")
     overhead = None
     if inputs.stages:
-        _say(f"grading the timed reference on {len(inputs.stages)} stages, {settings.overhead_rounds} rounds")
+        _say(f"grading the timed reference on {len(inputs.stages)} stages, {_rounds(settings.overhead_rounds)}")
         overhead_mode = BASELINE if jail_problem else JAIL
         overhead = measure_grader_overhead(inputs.stages, settings.overhead_rounds, scratch, overhead_mode)
     else:

@@ -16,6 +16,9 @@ from mapkit.core.course_log import ScanRecord
 REPO = Path(__file__).resolve().parents[1]
 OFFICIAL = REPO.parent / "shared" / "dd2410"
 REFERENCE = REPO / "mapkit" / "reference" / "mapping.py"
+# The course-API solution written with numpy: the readable reference's maps, ten times sooner. For tests whose
+# subject is not the reference (a bag, the grader's path), and the official stages beside the readable one.
+VECTORIZED = REPO / "mapkit" / "reference" / "vectorized_mapping.py"
 STUB = REPO / "mapping_assignment" / "mapping.py"
 STAGES = (1, 2, 3, 4)
 

@@ -1,10 +1,11 @@
 """The noise level in the grader: CountingMapping on the noisy cases, its points against the truth, its reports.
 
 The public noisy cases are graded whole once (module fixtures): the
-counting solution of ``tests/solutions`` on all three, the naive and the
-one-hit variants on one. Everything else runs on short noisy cases made
-in ``tmp_path`` by the cases' own generator (a few seconds of a public
-case's run, its truth from its twin).
+counting solution of ``tests/solutions`` on all three. Everything else,
+the naive and the one-hit variants too, runs on short noisy cases made in
+``tmp_path`` by the cases' own generator (a few seconds of a public case's
+run, its truth and its score bands from its twin), whose bands leave the
+one-hit variant between none and every point as the public cases do.
 """
 
 from __future__ import annotations
@@ -50,7 +51,6 @@ PUBLIC_NOISE = sorted(p.name for p in (TESTCASES / "noise_public").iterdir() if 
 # The course's E/C cases, public and hidden, as the shipped case set has them.
 COURSE_CASES = count_cases(TESTCASES / "public") + count_cases(TESTCASES / "hidden")
 NOISY_CASES = sum(count_cases(TESTCASES / suite) for suite in config.NOISE_SUITES)
-BAND_CASE = "noisy_glass_office"  # where the naive and one-hit variants are graded
 SHORT_SPEC = next(spec for spec in NOISE_CASES if spec.name == "person_in_the_hall")._replace(duration=4.0)
 
 
@@ -98,10 +98,7 @@ def public_cases() -> list[GradingCase]:
 
 @pytest.fixture(scope="module")
 def whole(students: dict[str, Path], public_cases: list[GradingCase]) -> dict[str, SubmissionResult]:
-    band_case = [case for case in public_cases if case.name == BAND_CASE]
-    results = _grade([students["counting"], students["course_style"]], public_cases)
-    results.update(_grade([students["naive"], students["one_hit"]], band_case))
-    return results
+    return _grade([students["counting"], students["course_style"]], public_cases)
 
 
 @pytest.fixture(scope="module")
@@ -117,7 +114,7 @@ def short_suite(tmp_path_factory: pytest.TempPathFactory) -> Path:
 @pytest.fixture(scope="module")
 def short(students: dict[str, Path], short_suite: Path) -> dict[str, SubmissionResult]:
     cases = load_cases(find_case_paths(None, "noise", short_suite))
-    names = ("counting", "wide_update", "named_only", "stub")
+    names = ("counting", "wide_update", "named_only", "stub", "naive", "one_hit")
     return _grade([students[name] for name in names], cases)
 
 
@@ -140,13 +137,14 @@ def test_counting_solution_gets_every_noise_point_on_the_public_cases(whole, pub
 
 
 @pytest.mark.slow
-def test_naive_solution_gets_nothing_and_one_hit_less_than_every_point(whole, public_cases) -> None:
-    bands = next(case for case in public_cases if case.name == BAND_CASE).noise.bands
-    [naive] = whole["naive"].extensions
+def test_naive_solution_gets_nothing_and_one_hit_less_than_every_point(short, short_suite) -> None:
+    [public] = load_cases(find_case_paths([short_suite / "noise_public"], "all", TESTCASES))
+    bands = public.noise.bands
+    naive = _by_name(short["naive"])["short_noise_public"]
     assert naive.verdict is Verdict.WA and naive.points == 0 and naive.facts.updates_valid
     assert naive.facts.score.f1 == pytest.approx(bands.naive.f1, abs=1e-12)
     assert any("no better than the exact E/C solution's" in line for line in naive.detail_lines())
-    [one_hit] = whole["one_hit"].extensions
+    one_hit = _by_name(short["one_hit"])["short_noise_public"]
     assert one_hit.facts.score.f1 == pytest.approx(bands.one_hit.f1, abs=1e-12)
     assert 0 < one_hit.points < 10 and one_hit.verdict is Verdict.WA
     assert one_hit.points == round(noise_points(bands.one_hit.f1, bands.naive.f1, bands.counting.f1), 2)

@@ -1,4 +1,9 @@
-"""The grader on the course's own data: the reference solution passes a whole recorded stage."""
+"""The grader on the course's own data: a whole recorded stage, given as its raw log, graded AC.
+
+The submission is the vectorized course-API solution: what is tested is the grader's path from a raw log
+(the staff's reference computes the expected outputs) to the verdict; that the readable reference
+reproduces the stage is ``tests/test_official_parity.py``'s.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import REFERENCE
+from conftest import VECTORIZED
 from mapkit.grader import cli
 from mapkit.grader.config import POINTS_PER_CASE
 from mapkit.grader.staff import staff_tools
@@ -19,9 +24,11 @@ def main(argv: list[str]) -> int:
 
 
 @pytest.mark.slow
-def test_reference_passes_an_official_stage_as_a_raw_log(official: Path, tmp_path: Path) -> None:
+def test_a_correct_solution_passes_an_official_stage_as_a_raw_log(official: Path, tmp_path: Path) -> None:
     record = tmp_path / "record.json"
-    assert main(["grade", str(REFERENCE), "--cases", str(official / "txt" / "stage_1.txt"), "--json", str(record)]) == 0
+    assert (
+        main(["grade", str(VECTORIZED), "--cases", str(official / "txt" / "stage_1.txt"), "--json", str(record)]) == 0
+    )
     document = json.loads(record.read_text())
     [case] = document["cases"]
     assert (case["name"], case["verdict"], case["points"]) == ("stage_1", "AC", POINTS_PER_CASE)

@@ -32,6 +32,9 @@ FOLDER_VERDICTS = {
 }
 GOLDEN_FILES = sorted(GOLDEN.glob("*/*.py"))
 AS_ROOT = os.geteuid() == 0
+# A submission that only sleeps meets the wall limit whatever it is: a short one spares the suite the wait.
+SLEEPER = GOLDEN / "time_limit_exceeded" / "long_sleep.py"
+SLEEPER_LIMITS = TEST_LIMITS._replace(wall_s=3.0)
 
 
 @pytest.fixture(scope="module")
@@ -50,7 +53,7 @@ def grade(cases: list[GradingCase]) -> Callable[[Path], CaseResult]:
     def run(path: Path) -> CaseResult:
         if path not in graded:
             [submission] = find_submissions([path])
-            settings = GradeSettings(TEST_LIMITS, False)
+            settings = GradeSettings(SLEEPER_LIMITS if path == SLEEPER else TEST_LIMITS, False)
             graded[path] = grade_case(submission, cases[0], settings)
         return graded[path]
 
@@ -107,7 +110,7 @@ def test_stdout_flood_is_stopped_and_cut(grade: Callable[[Path], CaseResult]) ->
 @pytest.mark.slow
 def test_tle_by_cpu_and_by_wall_time_say_which(grade: Callable[[Path], CaseResult]) -> None:
     spinning = grade(GOLDEN / "time_limit_exceeded" / "infinite_loop.py")
-    sleeping = grade(GOLDEN / "time_limit_exceeded" / "long_sleep.py")
+    sleeping = grade(SLEEPER)
     assert "CPU time" in spinning.message and "update_map on scan 0" in spinning.message
     assert "wall time" in sleeping.message
 

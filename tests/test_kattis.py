@@ -1,4 +1,4 @@
-"""The Kattis problem package: its input and report formats, its validator, and verifyproblem on the real package."""
+"""The Kattis problem package: its input and report formats, its validator, the real package, and verifyproblem."""
 
 from __future__ import annotations
 
@@ -47,6 +47,23 @@ def report_of(case_dir: Path, submission: Path) -> str:
 @pytest.fixture(scope="module")
 def small_case(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return write_case(tmp_path_factory.mktemp("kattis_case") / "turning", small_records(6))
+
+
+# verifyproblem's cases: a public case (a sample and a secret case) and the longest hidden one, which sets the
+# time limit. The build runs the accepted solution and the validators on every case of testcases/ itself
+# (``package``); verifyproblem on these two checks Kattis' side of them in a quarter of the time.
+VERIFIED_CASES = ("public/square_room", "hidden/long_office_tour")
+
+
+@pytest.fixture(scope="module")
+def verified_package(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The package built from ``VERIFIED_CASES`` of the repository's own testcases/."""
+    root = tmp_path_factory.mktemp("kattis_verified")
+    for name in VERIFIED_CASES:
+        if not (REPO / "testcases" / name).is_dir():
+            pytest.skip(f"testcases/ holds no {name} to build the verified package from")
+        shutil.copytree(REPO / "testcases" / name, root / "testcases" / name)
+    return build_package(root / "mapping", root / "testcases").path
 
 
 @pytest.fixture(scope="module")
@@ -272,7 +289,8 @@ def verifyproblem(package: Path, *args: str) -> str:
 
 
 @pytest.mark.slow
-def test_verifyproblem_passes_with_no_error(package: Path) -> None:
+def test_verifyproblem_passes_with_no_error(verified_package: Path) -> None:
+    package = verified_package
     out = verifyproblem(package, "-s", QUICK_SUBMISSIONS, "-p", *CHECKED_PARTS)
     assert re.search(r"mapping tested: 0 errors, \d+ warnings?", out), out
     rows = dict(re.findall(r"^ {3}(\w+) .* (\d+|-) +[\d.]+s *$", out, flags=re.M))
@@ -283,10 +301,10 @@ def test_verifyproblem_passes_with_no_error(package: Path) -> None:
 
 
 @pytest.mark.slow
-def test_verifyproblem_compiles_the_statement(package: Path) -> None:
+def test_verifyproblem_compiles_the_statement(verified_package: Path) -> None:
     if shutil.which("pdflatex") is None:
         pytest.skip("pdflatex is not installed (Debian: texlive-latex-extra and friends): problem2pdf needs it")
-    out = verifyproblem(package, "-p", "statement")
+    out = verifyproblem(verified_package, "-p", "statement")
     assert "mapping tested: 0 errors" in out, out
 
 

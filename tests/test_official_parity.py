@@ -1,38 +1,48 @@
-"""The reference solution, through the runner, reproduces the course's maps pixel for pixel.
+"""The runner reproduces the course's maps pixel for pixel, with the readable reference and the vectorized one.
 
 This is the kit's bar: the course's own recordings and expected maps
 (``../shared/dd2410``) are the ground truth for the runner, the message
-building, the map drawing and the reference solution at once.
+building, the map drawing and the reference solutions at once. The
+readable reference runs every stage at the C level, which takes all of its
+code (the occupied cells, the free cells, the inflation), and the E level
+(``optional="E"``: no free cells) on the first stage: it is a Python loop
+over every beam, and the E maps of the other stages are the vectorized
+reference's (``tests/test_fast_reference.py``: the course's E maps of every
+stage, and the readable reference's E maps on every random case). The
+vectorized course-API solution (``mapkit/reference/vectorized_mapping.py``,
+the C level only) runs every stage through the runner too.
 """
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from conftest import REFERENCE, STAGES
+from conftest import REFERENCE, STAGES, VECTORIZED
 from mapkit.core.render import read_map_png
 from mapping_assignment.run_command import main
 
+RUNS = [
+    *(pytest.param(VECTORIZED, stage, "C", id=f"vectorized-C-{stage}") for stage in STAGES),
+    *(pytest.param(REFERENCE, stage, "C", id=f"readable-C-{stage}") for stage in STAGES),
+    pytest.param(REFERENCE, STAGES[0], "E", id=f"readable-E-{STAGES[0]}"),
+]
+
 
 @pytest.mark.slow
-@pytest.mark.parametrize("stage", STAGES)
-def test_reference_c_level_matches_course_maps(official, tmp_path, stage):
+@pytest.mark.parametrize(("solution", "stage", "level"), RUNS)
+def test_solution_reproduces_the_course_maps(official: Path, tmp_path: Path, solution: Path, stage: int, level: str):
     out = tmp_path / "maps"
-    assert main([str(official / "txt" / f"stage_{stage}.txt"), "--mapping", str(REFERENCE), "--out", str(out)]) == 0
+    argv = [str(official / "txt" / f"stage_{stage}.txt"), "--mapping", str(solution), "--out", str(out)]
+    assert main([*argv, *(["--optional", "E"] if level == "E" else [])]) == 0
     expected = official / "correct_maps" / f"stage_{stage}"
+    if level == "E":
+        np.testing.assert_array_equal(read_map_png(out / "map.png"), read_map_png(expected / "e_map.png"))
+        return
     np.testing.assert_array_equal(read_map_png(out / "map.png"), read_map_png(expected / "c_map.png"))
     np.testing.assert_array_equal(read_map_png(out / "inflated_map.png"), read_map_png(expected / "c_inflated_map.png"))
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("stage", STAGES)
-def test_reference_e_level_matches_course_maps(official, tmp_path, stage):
-    out = tmp_path / "maps"
-    log = official / "txt" / f"stage_{stage}.txt"
-    assert main([str(log), "--mapping", str(REFERENCE), "--out", str(out), "--optional", "E"]) == 0
-    expected = read_map_png(official / "correct_maps" / f"stage_{stage}" / "e_map.png")
-    np.testing.assert_array_equal(read_map_png(out / "map.png"), expected)
 
 
 def test_official_map_pictures_use_only_course_colours(official):

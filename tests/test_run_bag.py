@@ -30,7 +30,7 @@ from rosbags.highlevel import AnyReader
 from rosbags.rosbag1 import Reader as Ros1Reader
 from rosbags.typesys import Stores, get_typestore
 
-from conftest import REFERENCE, REPO, make_record
+from conftest import REFERENCE, REPO, VECTORIZED, make_record
 from mapkit.core.case import MapParams, load_case, params_to_json
 from mapkit.core.cells import OCCUPIED
 from mapkit.core.course_log import ScanRecord, write_log
@@ -483,14 +483,14 @@ PUBLIC = sorted(path for path in (REPO / "testcases" / "public").iterdir() if (p
 @pytest.mark.slow
 @pytest.mark.parametrize("public", PUBLIC, ids=lambda path: path.name)
 def test_each_public_case_gives_a_bag_whose_updates_reproduce_its_maps(tmp_path: Path, public: Path) -> None:
-    # The case's own map and stamps, its first 120 scans: a minute of the reference per case would be too long here.
+    # The case's own map and stamps, its first 120 scans, mapped by the vectorized solution: the bag is the subject.
     case = tmp_path / public.name
     case.mkdir()
     lines = (public / "case.txt").read_text(encoding="utf-8").splitlines(keepends=True)
     (case / "case.txt").write_text("".join(lines[:120]), encoding="utf-8")
     shutil.copy(public / "case.json", case / "case.json")
     bag = tmp_path / "bag"
-    _main_stdout([str(case), "--mapping", str(REFERENCE), "--out", str(tmp_path / "maps"), "--bag", str(bag)])
+    _main_stdout([str(case), "--mapping", str(VECTORIZED), "--out", str(tmp_path / "maps"), "--bag", str(bag)])
     read, _, _ = read_mcap(bag)
     applied, compared = rebuilt_maps(read)
     assert applied == 119 and len(compared) >= 2
@@ -509,7 +509,7 @@ def test_a_scan_stamped_before_a_map_made_before_it_is_stored_after_that_map(tmp
     write_log(case / "case.txt", [*records[:22], late, *records[23:]])
     (case / "case.json").write_text(params_to_json(PARAMS), encoding="utf-8")
     bag = tmp_path / "bag"
-    _main_stdout([str(case), "--mapping", str(REFERENCE), "--out", str(tmp_path / "maps"), "--bag", str(bag)])
+    _main_stdout([str(case), "--mapping", str(VECTORIZED), "--out", str(tmp_path / "maps"), "--bag", str(bag)])
     read, _, _ = read_mcap(bag)
     assert [item.log_time for item in read] == sorted(item.log_time for item in read)
     (stepped_back,) = [
