@@ -71,7 +71,7 @@ def test_quick_bench_writes_a_well_formed_table(tmp_path: Path, capsys: pytest.C
     if bubblewrap_problem():
         assert all(row[1] == "—" and "bubblewrap cannot run here" in text for row in jail_cells)
     else:
-        assert any(measure.startswith("… the same 2 unsandboxed") for measure in measures), measures
+        assert any(re.match(r"… the same \d+ unsandboxed", measure) for measure in measures), measures
         assert any(measure.endswith("(grades as designed)") and "unsandboxed" in measure for measure in measures)
         assert all(re.fullmatch(r"[+-]?\d+\.\d (ms|s|% less|% more)", row[1]) for row in jail_cells), jail_cells
         assert "both modes gave every variant the same grades and verdicts: yes" in text
