@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -180,7 +181,7 @@ def test_output_of_a_few_lines_is_shown_whole_and_a_flood_as_its_count_and_last_
     assert one_long_line.summary().splitlines()[0] == "your code printed 1 line (4.9 KB); the last one is:"
 
 
-def test_progress_on_a_terminal_shows_each_runs_scans_and_nothing_in_a_file(tmp_path: Path) -> None:
+def test_progress_on_a_terminal_shows_each_runs_scans_and_in_a_log_a_line_per_submission(tmp_path: Path) -> None:
     class Terminal(io.StringIO):
         def isatty(self) -> bool:
             return True
@@ -194,4 +195,4 @@ def test_progress_on_a_terminal_shows_each_runs_scans_and_nothing_in_a_file(tmp_
     assert "turning scan 1/3" in shown and "turning scan 3/3" in shown and shown.endswith("\r\x1b[K")
     log = io.StringIO()
     grade_class(submissions, cases, settings, 1, progress=Progress(1, 1, log))
-    assert log.getvalue() == ""
+    assert re.fullmatch(r"graded reference: 11/11 \(1/1 submissions, \d+ s so far\)\n", log.getvalue()), log.getvalue()

@@ -7,7 +7,8 @@ submission's hidden runs only after its visible ones (``mapkit.grader.judge.run_
 child's start where a core is idle (``make bench``'s grader overhead, with
 ``--jobs 1``). On a terminal a progress line says how many runs are graded and how far each
 running public case is, scan by scan (``Progress``); in a file or a CI log,
-nothing. A broken
+one line as each submission is graded, with its total, the time so far
+and how long the rest should take. A broken
 submission only ever produces its own verdicts. With ``out``, each
 submission's record is written atomically (``out/<student>.json``) as soon
 as its last case is graded; a rerun reuses a record whose ``key`` (a hash
@@ -24,11 +25,12 @@ import shutil
 import sys
 import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TextIO
 
 from mapkit.core.atomic_write import write_text_atomically
+from mapkit.core.safe_text import shown
 from mapkit.core.verdict import Verdict
 from mapkit.grader import config
 from mapkit.grader.judge.grading import GradeSettings, ScanProgress, grade_case, judge_error, unscored_result
@@ -40,7 +42,7 @@ from mapkit.grader.outputs.report import file_name_for, read_record, record
 from mapkit.grader.sandbox.child_pool import ChildPool
 from mapkit.grader.sandbox.run import PACKAGE_ROOT
 
-__all__ = ["Progress", "grade_class", "out_of_time", "rerun_key", "secret_paths_for"]
+__all__ = ["Progress", "duration_text", "grade_class", "out_of_time", "rerun_key", "secret_paths_for"]
 
 
 def rerun_key(submission: Submission, cases: Sequence[GradingCase], settings: GradeSettings) -> str:
@@ -78,8 +80,24 @@ def secret_paths_for(
     return tuple(sorted(str(p) for p in resolved if not any(p == k or p in k.parents for k in interpreter)))
 
 
+def duration_text(seconds: float) -> str:
+    """A duration as a log line gives it.
+
+    >>> duration_text(41.6), duration_text(200), duration_text(7322)
+    ('42 s', '3 min 20 s', '2 h 2 min')
+    """
+    whole = round(seconds)
+    if whole < 60:
+        return f"{whole} s"
+    if whole < 3600:
+        return f"{whole // 60} min {whole % 60} s"
+    return f"{whole // 3600} h {whole % 3600 // 60} min"
+
+
 class Progress:
-    """A progress line on a terminal (nothing when the stream is a file): runs graded, and each run's scans.
+    """How the grading goes: a line on a terminal, kept up to date; in a file, a line per submission graded.
+
+    On a terminal, the line says how many runs are graded and each public run's scans:
 
     >>> import io
     >>> class Terminal(io.StringIO):
@@ -89,9 +107,25 @@ class Progress:
     >>> line.scans("square_room")(217, 508)
     >>> line.stream.getvalue().split("\\r")[-1].rstrip("\\x1b[K")
     'graded 0/2 runs, 0/1 submissions; square_room scan 217/508'
+
+    In a log, each submission graded is a line of its own, the time left
+    estimated from the runs graded so far:
+
+    >>> log = Progress(16, 2, io.StringIO(), clock=iter([0.0, 30.0]).__next__)
+    >>> log.update(cases=8)
+    >>> log.submission_graded("alice", "77/88")
+    >>> log.stream.getvalue()
+    'graded alice: 77/88 (1/2 submissions, 30 s so far, about 30 s left)\\n'
     """
 
-    def __init__(self, cases: int, submissions: int, stream: TextIO | None = None, interval_s: float = 0.1) -> None:
+    def __init__(
+        self,
+        cases: int,
+        submissions: int,
+        stream: TextIO | None = None,
+        interval_s: float = 0.1,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
         self.stream = stream if stream is not None else sys.stderr
         self.active = self.stream.isatty()
         self.cases, self.submissions = cases, submissions
@@ -100,6 +134,33 @@ class Progress:
         self.running: dict[str, tuple[int, int]] = {}  # run name: (scans reported, scans of the case)
         self._lock = threading.Lock()
         self._shown_at = 0.0
+        self._clock = clock
+        self._started = clock()
+
+    def reused(self, count: int) -> None:
+        """``count`` submissions are taken from their records unchanged; in a log, a line says how many."""
+        with self._lock:
+            self.submissions_done += count
+            if self.active:
+                self._show(force=True)
+            elif count:
+                self.stream.write(f"unchanged since the last run: {count}/{self.submissions} submissions\n")
+                self.stream.flush()
+
+    def submission_graded(self, name: str, total: str) -> None:
+        """One more submission graded, ``total`` its points; in a log, the line that says so."""
+        with self._lock:
+            self.submissions_done += 1
+            if self.active:
+                self._show(force=True)
+                return
+            elapsed = self._clock() - self._started
+            left = ""
+            if 0 < self.cases_done < self.cases:
+                left = f", about {duration_text(elapsed / self.cases_done * (self.cases - self.cases_done))} left"
+            done = f"{self.submissions_done}/{self.submissions} submissions, {duration_text(elapsed)} so far{left}"
+            self.stream.write(f"graded {shown(name)}: {total} ({done})\n")
+            self.stream.flush()
 
     def update(self, cases: int = 0, submissions: int = 0) -> None:
         with self._lock:
@@ -146,6 +207,10 @@ class Progress:
 def _finish(submission: Submission, key: str, cases: Sequence[CaseResult]) -> SubmissionResult:
     isolation = next((case.isolation for case in cases if case.isolation), {})
     return SubmissionResult.of_cases(submission.name, str(submission.path), key, cases, dict(isolation or {}))
+
+
+def _total_text(result: SubmissionResult) -> str:
+    return f"{result.total}/{result.max}" if result.cases else "no E/C case"
 
 
 def _store(out: Path | None, result: SubmissionResult) -> None:
@@ -205,7 +270,7 @@ def grade_class(
                 results[index] = earlier
     todo = [index for index in range(len(submissions)) if index not in results]
     progress = progress if progress is not None else Progress(len(todo) * len(cases), len(submissions))
-    progress.update(submissions=len(results))
+    progress.reused(len(results))
     graded: dict[int, list[CaseResult | None]] = {index: [None] * len(cases) for index in todo}
     cancel = threading.Event()
     runs = sum(len(cases) for index in todo if submissions[index].files is not None)
@@ -230,7 +295,7 @@ def grade_class(
                         done = [result for result in graded[index] if result is not None]
                         results[index] = _finish(submissions[index], keys[index], done)
                         _store(out, results[index])
-                        progress.update(submissions=1)
+                        progress.submission_graded(submissions[index].name, _total_text(results[index]))
             except BaseException:
                 # The runs going on are stopped, and none starts: then the threads can be waited for.
                 cancel.set()
