@@ -191,7 +191,7 @@ def test_grading_with_feedback_names_the_first_difference_and_writes_replays_of_
     assert data["first"]["text"] in first[0] and data["target"] == 0
     assert len(track_maps(data["run"], SMALL_PARAMS.width, SMALL_PARAMS.height)) == 7
     assert not (feedback / "alice" / "hidden_1").exists()
-    assert "1 replays in" in printed
+    assert "1 replay; also feedback.txt" in printed
 
 
 def test_the_stub_graded_with_feedback_gets_a_replay_too(tmp_path: Path, capsys) -> None:

@@ -113,6 +113,7 @@ KIT_LIBRARY = [
             "feedback",
             "gradescope_results",
             "report",
+            "student_page",
             "table",
         )
     ),

@@ -20,7 +20,7 @@ import traceback
 from pathlib import Path
 
 from mapkit.core.atomic_write import write_text_atomically
-from mapkit.core.safe_text import safe_file_name, shown
+from mapkit.core.safe_text import shown
 from mapkit.grader import config
 from mapkit.grader.batch import grade_class, secret_paths_for
 from mapkit.grader.course_cases import CourseCasesError, hidden_case_count
@@ -36,9 +36,10 @@ from mapkit.grader.judge.suite import (
     load_cases,
 )
 from mapkit.grader.levels.registry import level_named, level_of
-from mapkit.grader.outputs.feedback import write_pictures, write_replays
+from mapkit.grader.outputs.feedback import clear_case_folders, write_pictures, write_replays
 from mapkit.grader.outputs.gradescope_results import failure_results, submission_results
 from mapkit.grader.outputs.report import write_gradebook, write_json
+from mapkit.grader.outputs.student_page import FEEDBACK_PAGE, FEEDBACK_TEXT, write_student_feedback
 from mapkit.grader.outputs.table import CaseSelection, format_submission, format_summary_line
 from mapkit.grader.sandbox.cgroup import available_cores
 from mapkit.grader.sandbox.jail import MODE_NAMES, MODE_VARIABLE, ModeChoice, SandboxMode, choose_mode, requested_mode
@@ -238,21 +239,31 @@ def _report(args: argparse.Namespace, results: list[SubmissionResult], selection
         )
     if args.feedback is not None:
         for result in results:
-            _report_feedback(result, args.feedback)
+            _report_feedback(result, args.feedback, format_submission(result, selection=selection))
 
 
-def _report_feedback(result: SubmissionResult, directory: Path) -> None:
-    """Draw ``result``'s pictures and replays, and say where they are: a line of the whole, then each level's own."""
+def _count(number: int, thing: str) -> str:
+    return f"{number} {thing}" if number == 1 else f"{number} {thing}s"
+
+
+def _report_feedback(result: SubmissionResult, directory: Path, table: str) -> None:
+    """Every student's folder: the pictures and replays of a fresh grading, then the text and the page.
+
+    A record reused from an earlier run holds no maps: its pictures are the
+    ones that run drew, if its folder kept them. A line says where the
+    folder is, then each level says its own of its pictures.
+    """
+    if not result.reused:
+        clear_case_folders(result, directory)
     drawn = write_pictures(result, directory)
     replays = write_replays(result, directory)
+    folder = write_student_feedback(result, directory, table)
     student = shown(result.submission)
-    if drawn or replays:
-        pictures = sum(len(case.paths) for case in drawn)
-        print(
-            f"{student}: {pictures} pictures and {len(replays)} replays "
-            f"in {shown(str(directory / safe_file_name(result.submission)))}/ "
-            "(open <case>/replay.html in a browser)"
-        )
+    pictures = sum(len(case.paths) for case in drawn)
+    drawn_now = (
+        f"{_count(pictures, 'picture')} and {_count(len(replays), 'replay')}" if not result.reused else "unchanged"
+    )
+    print(f"{student}: feedback in {shown(str(folder))}/{FEEDBACK_PAGE} ({drawn_now}; also {FEEDBACK_TEXT})")
     legends = []
     for case, paths in drawn:
         level = level_named(case.level)

@@ -8,5 +8,6 @@ __all__ = [
     "feedback",
     "gradescope_results",
     "report",
+    "student_page",
     "table",
 ]

@@ -20,7 +20,7 @@ from mapkit.grader.judge.results import CaseResult, SubmissionResult
 from mapkit.grader.levels.registry import level_named
 from mapping_assignment.replay import REPLAY_NAME, write_replay
 
-__all__ = ["Drawn", "feedback_folder", "write_pictures", "write_replays"]
+__all__ = ["Drawn", "clear_case_folders", "feedback_folder", "feedback_root", "write_pictures", "write_replays"]
 
 
 class Drawn(NamedTuple):
@@ -30,13 +30,36 @@ class Drawn(NamedTuple):
     paths: list[Path]
 
 
+def feedback_root(directory: Path, submission: str) -> Path:
+    """``directory/<submission>``, a safe file name of its own (a name is the student's data), never shared.
+
+    >>> feedback_root(Path("out"), "..").parent
+    PosixPath('out')
+    """
+    return directory / safe_file_name(submission)
+
+
 def feedback_folder(directory: Path, submission: str, case: str) -> Path:
-    """``directory/<submission>/<case>``, each a safe file name of its own (a name is the student's data).
+    """``directory/<submission>/<case>``, each a safe file name of its own.
 
     >>> feedback_folder(Path("out"), "..", "square_room").parent.parent
     PosixPath('out')
     """
-    return directory / safe_file_name(submission) / safe_file_name(case)
+    return feedback_root(directory, submission) / safe_file_name(case)
+
+
+def clear_case_folders(result: SubmissionResult, directory: Path) -> None:
+    """Remove the pictures and replays an earlier grading drew for ``result``'s cases, before they are drawn anew.
+
+    Only the files the grader draws go, in the folders of the cases graded:
+    a case that now passes keeps no picture of an older failure.
+    """
+    for case in result.all_cases:
+        folder = feedback_folder(directory, result.submission, case.name)
+        if folder.is_dir() and not folder.is_symlink():
+            for path in folder.iterdir():
+                if path.is_file() and not path.is_symlink() and path.suffix in (".png", ".html"):
+                    path.unlink()
 
 
 def write_replays(result: SubmissionResult, directory: Path) -> list[Path]:
