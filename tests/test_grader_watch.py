@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from grader_cases import TEST_LIMITS, small_records, write_case
+from grader_cases import GOLDEN, TEST_LIMITS, small_records, write_case
 
 from conftest import REFERENCE
 from mapkit.core.protocol import Collector
@@ -24,6 +24,7 @@ from mapkit.core.run_facts import (
     encode_scan,
     encode_stop,
 )
+from mapkit.core.verdict import Verdict
 from mapkit.grader.batch import Progress, grade_class
 from mapkit.grader.judge.grading import GradeSettings
 from mapkit.grader.judge.submissions import find_submissions
@@ -196,3 +197,19 @@ def test_progress_on_a_terminal_shows_each_runs_scans_and_in_a_log_a_line_per_su
     log = io.StringIO()
     grade_class(submissions, cases, settings, 1, progress=Progress(1, 1, log))
     assert re.fullmatch(r"graded reference: 11/11 \(1/1 submissions, \d+ s so far\)\n", log.getvalue()), log.getvalue()
+
+
+@pytest.mark.slow
+def test_a_budget_that_runs_out_names_where_the_running_case_was_and_the_cases_never_run(tmp_path: Path) -> None:
+    cases = load_cases(
+        [write_case(tmp_path / "public" / name, small_records(3)) for name in ("first", "second", "third")]
+    )
+    submissions = find_submissions([GOLDEN / "time_limit_exceeded" / "long_sleep.py"])
+    [result] = grade_class(submissions, cases, GradeSettings(TEST_LIMITS, False), 1, budget_s=5.0)
+    first, *never_run = result.cases
+    assert first.verdict is Verdict.TLE and first.wall_s >= 1.0, first.message
+    assert first.message.startswith("still running in update_map on scan 0 when the autograder's 5 s")
+    assert first.message.endswith("of this case: make update_map faster")
+    for case in never_run:
+        assert (case.verdict, case.wall_s, case.points) == (Verdict.TLE, 0.0, 0), case.message
+        assert case.message.startswith("not run: the autograder's 5 s for all cases ran out before its turn")

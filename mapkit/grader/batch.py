@@ -33,8 +33,9 @@ from mapkit.core.atomic_write import write_text_atomically
 from mapkit.core.safe_text import shown
 from mapkit.core.verdict import Verdict
 from mapkit.grader import config
-from mapkit.grader.judge.grading import GradeSettings, ScanProgress, grade_case, judge_error, unscored_result
+from mapkit.grader.judge.grading import GradeSettings, ScanProgress, grade_case, unscored_result
 from mapkit.grader.judge.results import CaseResult, SubmissionResult
+from mapkit.grader.judge.run_failure import STOPPED_RUNNING
 from mapkit.grader.judge.run_phases import PhasedRuns, RunTask
 from mapkit.grader.judge.submissions import Submission
 from mapkit.grader.judge.suite import GradingCase
@@ -254,7 +255,9 @@ def grade_class(
     ``hidden_alone`` each hidden run runs with nothing else running
     (``mapkit.grader.judge.run_phases``). With ``budget_s`` (Gradescope's
     timeout for all of it), the runs still going when it has passed are
-    stopped, and every case not finished by then is out of time.
+    stopped, and every case not finished by then is out of time: a case
+    whose run was stopped says where its code was (the scan it was on)
+    and how long it ran, one never started says so.
     """
     deadline = None if budget_s is None else time.monotonic() + budget_s
     keys = [rerun_key(submission, cases, settings) for submission in submissions]
@@ -277,9 +280,9 @@ def grade_class(
     tasks = [RunTask(index, number, cases[number].hidden) for index in todo for number in range(len(cases))]
     with ChildPool(runs, ahead=max(1, jobs), mode=settings.sandbox_mode()) as children:
 
-        def work(task: RunTask) -> CaseResult:
+        def work(task: RunTask) -> CaseResult | None:
             if cancel.is_set():
-                return judge_error(cases[task.case], settings, InterruptedError("the grader was interrupted"))
+                return None  # not run: the batch is over (its budget, or an interrupt that keeps no result)
             index, number = task.submission, task.case
             progress_of_scans = _scan_progress(progress, submissions, cases, index, number, settings)
             return grade_case(submissions[index], cases[number], settings, cancel, progress_of_scans, children)
@@ -306,10 +309,14 @@ def grade_class(
             # Every run has ended, or the budget is over: the runs still going are stopped, and none starts.
             cancel.set()
             phased.stop()
+    # The runs stopped when the budget ran out, by (submission, case).
+    late = {(tasks[position].submission, tasks[position].case): result for position, result in phased.late_results()}
     for index in todo:
         if index not in results:  # only when the budget ran out
             done = [
-                result if result is not None else out_of_time(cases[number], budget_s or 0.0)
+                result
+                if result is not None
+                else _over_budget(cases[number], budget_s or 0.0, late.get((index, number)))
                 for number, result in enumerate(graded[index])
             ]
             results[index] = _finish(submissions[index], keys[index], done)
@@ -318,9 +325,22 @@ def grade_class(
 
 
 def out_of_time(case: GradingCase, budget_s: float) -> CaseResult:
-    """The result of a case (at its level) that had not finished when the time budget ran out."""
+    """The result of a case (at its level) whose run had not started when the time budget ran out."""
     message = (
-        f"not finished when the autograder's {budget_s:g} s for all cases ran out; "
-        "the earlier cases took too long: make update_map faster"
+        f"not run: the autograder's {budget_s:g} s for all cases ran out before its turn, "
+        "the cases before it took that long: make update_map faster"
     )
     return unscored_result(case, Verdict.TLE, message)
+
+
+def _over_budget(case: GradingCase, budget_s: float, stopped: CaseResult | None) -> CaseResult:
+    """A case not finished when the budget ran out: never started, or ``stopped`` while it ran, saying where."""
+    if stopped is None:
+        return out_of_time(case, budget_s)
+    if not stopped.message.startswith(STOPPED_RUNNING):
+        return stopped  # it ended by itself as the budget ran out, or it is hidden: its message is its own
+    message = (
+        f"{stopped.message} when the autograder's {budget_s:g} s for all cases ran out, after {stopped.wall_s:.1f} s "
+        "of this case: make update_map faster"
+    )
+    return stopped._replace(message=message)

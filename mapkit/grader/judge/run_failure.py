@@ -23,8 +23,10 @@ from mapkit.grader import config
 from mapkit.grader.sandbox.limits import Limits
 from mapkit.grader.sandbox.monitor import RunStatus, SandboxRun
 
-__all__ = ["clean_paths", "failure_verdict", "stack_text"]
+__all__ = ["STOPPED_RUNNING", "clean_paths", "failure_verdict", "stack_text"]
 
+# How the message of a run the batch stopped begins: it was still running when the time for all cases ran out.
+STOPPED_RUNNING = "still running"
 _MEMORY_FRACTION = 0.9  # a crash at this share of the address space limit counts as out of memory
 
 
@@ -106,6 +108,9 @@ def failure_verdict(run: SandboxRun, limits: Limits, lines: Sequence[int], folde
         verdict, message = Verdict.MLE, f"ran out of memory (limit {limits.as_bytes // 2**20} MiB){where}"
     elif run.status is RunStatus.EXITED:
         verdict, message = Verdict.RTE, f"{run.details}; did the submission call os._exit()?"
+    elif run.status is RunStatus.CANCELLED:
+        # The batch stops a run only when the time for all the cases is over; an interrupt keeps no result.
+        verdict, message = Verdict.TLE, f"{STOPPED_RUNNING}{where}"
     elif run.status is RunStatus.SANDBOX_ERROR:
         verdict, message = Verdict.JE, f"the sandbox could not run the submission; tell the course staff: {run.details}"
     else:

@@ -31,7 +31,7 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from types import TracebackType
-from typing import Generic, NamedTuple, TypeVar
+from typing import Generic, NamedTuple, TypeVar, cast
 
 __all__ = ["PhasedRuns", "RunTask"]
 
@@ -142,6 +142,21 @@ class PhasedRuns(Generic[Result]):
             if ended.error is not None:
                 raise ended.error
             yield ended.index, ended.result  # type: ignore[misc]
+
+    def late_results(self) -> list[tuple[int, Result]]:
+        """(task index, result) of the runs that ended after ``results`` stopped at its deadline.
+
+        Call it once the threads have ended (after the ``with`` block): the
+        runs stopped then are among them, with the result their stop gave.
+        """
+        late: list[tuple[int, Result]] = []
+        while True:
+            try:
+                ended = self._ended.get_nowait()
+            except queue.Empty:
+                return late
+            if ended.error is None:
+                late.append((ended.index, cast("Result", ended.result)))
 
     def stop(self) -> None:
         """Start no more runs."""

@@ -254,7 +254,7 @@ class Monitor:
         if self.killed_for is RunStatus.TLE_WALL:
             return RunStatus.TLE_WALL, phase, f"stopped after {wall_limit:g} s of wall time (CPU limit {cpu_limit:g} s)"
         if self.killed_for is RunStatus.CANCELLED:
-            return RunStatus.SANDBOX_ERROR, phase, "the grader was interrupted"
+            return RunStatus.CANCELLED, phase, "stopped by the grader"
         if self.killed_for is RunStatus.FLOOD:
             return (
                 RunStatus.FLOOD,
