@@ -20,7 +20,6 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from mapkit.core.render import picture_scale, write_map_png
-from mapkit.core.run_facts import ScanFrame
 from mapkit.core.safe_text import shown
 from mapkit.core.verdict import Verdict
 from mapkit.grader import config
@@ -32,7 +31,7 @@ from mapkit.grader.judge.scoring import Checks, MapScore, ScanChecker, score_map
 from mapkit.grader.judge.submissions import Submission
 from mapkit.grader.judge.suite import GradingCase
 from mapkit.grader.levels.difference_pictures import write_difference_pictures
-from mapkit.grader.levels.level import Part, ScanProgress, case_result, points_text
+from mapkit.grader.levels.level import Part, ScanProgress, case_result, checked_scans, points_text
 from mapkit.grader.sandbox.child_pool import ChildPool
 from mapkit.grader.sandbox.monitor import RunStatus, SandboxRun
 from mapkit.grader.sandbox.run import run_in_sandbox
@@ -143,12 +142,7 @@ class CourseLevel:
         ships_changes = outputs.done() and outputs.exception() is None and outputs.result().changes is not None
         recording = not case.hidden and (settings.replays or ships_changes)
         checker = ScanChecker((params.height, params.width), history=MAX_RECORDED_CHANGES if recording else 0)
-        scans = len(case.case.records)
-
-        def take_scan(frame: ScanFrame) -> None:
-            checker.add(frame)
-            if progress is not None:
-                progress(checker.scans, scans)
+        take_scan = checked_scans(checker, len(case.case.records), progress)
 
         child = children.take() if children is not None else None
         cells = params.width * params.height

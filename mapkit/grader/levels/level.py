@@ -26,17 +26,19 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, NamedTuple, Protocol
 
+from mapkit.core.run_facts import ScanFrame
 from mapkit.core.verdict import Verdict
 from mapkit.grader.judge.results import CaseResult, Detail
 from mapkit.grader.judge.run_judging import GradeSettings
 from mapkit.grader.judge.score_texts import printable
+from mapkit.grader.judge.scoring import ScanChecker
 from mapkit.grader.judge.submissions import Submission
 from mapkit.grader.judge.suite import GradingCase
 from mapkit.grader.sandbox.child_pool import ChildPool
 from mapkit.grader.sandbox.monitor import SandboxRun
 from mapping_assignment.replay import ReplayInput
 
-__all__ = ["Level", "Part", "ScanProgress", "case_result", "points_text"]
+__all__ = ["Level", "Part", "ScanProgress", "case_result", "checked_scans", "points_text"]
 
 # Told after every scan a run reports: the scans reported so far and the case's number of scans.
 ScanProgress = Callable[[int, int], None]
@@ -108,6 +110,17 @@ class Level(Protocol):
 
     def legend(self) -> str:
         """What the colours of its pictures mean, printed once under them ("" for none)."""
+
+
+def checked_scans(checker: ScanChecker, scans: int, progress: ScanProgress | None) -> Callable[[ScanFrame], None]:
+    """What a run hands each scan frame to: ``checker`` takes it, then ``progress`` hears of it."""
+
+    def take_scan(frame: ScanFrame) -> None:
+        checker.add(frame)
+        if progress is not None:
+            progress(checker.scans, scans)
+
+    return take_scan
 
 
 def points_text(points: float) -> str:

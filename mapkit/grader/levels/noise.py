@@ -31,7 +31,6 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from mapkit.core.run_facts import ScanFrame
 from mapkit.core.safe_text import shown
 from mapkit.core.verdict import Verdict
 from mapkit.grader import config
@@ -42,7 +41,7 @@ from mapkit.grader.judge.score_texts import updates_text
 from mapkit.grader.judge.scoring import ScanChecker, UpdateSummary
 from mapkit.grader.judge.submissions import Submission
 from mapkit.grader.judge.suite import GradingCase
-from mapkit.grader.levels.level import Part, ScanProgress, case_result, points_text
+from mapkit.grader.levels.level import Part, ScanProgress, case_result, checked_scans, points_text
 from mapkit.grader.levels.noise_pictures import noise_legend, write_noise_pictures
 from mapkit.grader.levels.noise_score import NoiseScore, noise_points, score_noisy_map
 from mapkit.grader.levels.noise_truth import NoiseBands
@@ -191,12 +190,7 @@ class NoiseLevel:
             return _result(case, Verdict.JE, REFUSED_HIDDEN, False)._replace(isolation={"mode": mode.value})
         params = case.case.params
         checker = ScanChecker((params.height, params.width))
-        scans = len(case.case.records)
-
-        def take_scan(frame: ScanFrame) -> None:
-            checker.add(frame)
-            if progress is not None:
-                progress(checker.scans, scans)
+        take_scan = checked_scans(checker, len(case.case.records), progress)
 
         run = run_in_sandbox(
             submission.files,
